@@ -1,0 +1,28 @@
+# rotor_gym: two commands on a fresh clone, `make demo` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e ".[training,dev]"
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/rotor-gym demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/rhs.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info

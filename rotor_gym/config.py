@@ -1,0 +1,396 @@
+"""Configuration of a rotor_gym case: one tree of frozen, validated dataclasses.
+
+Every quantity is nondimensional unless its name says otherwise: lengths by the rotor radius R,
+time by 1/Omega (azimuth psi = Omega t, so one revolution is 2 pi), frequencies per rev (by
+Omega), angles in radians. The defaults are the baseline of the flap-lag-torsion study this
+package reproduces (see docs/physics.md): Q = 3, sigma = 0.05, a = 6.28, gamma = 5,
+omega_flap = 1.15, omega_lag = 0.7, omega_torsion = 5.0, Cd0 = 0.01, f/(pi R^2) = 0.01.
+
+A case is written in TOML with one table per section::
+
+    [rotor]
+    blades = 4
+    [wake]
+    model = "peters-he"
+    harmonics = 9
+
+and loaded with :func:`load_config`, which also takes ``section.key`` overrides (the CLI's
+``--set``). Each value is validated in ``__post_init__``; a bad one raises
+:class:`ConfigError` naming the key and the accepted range before any work starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = [
+    "ConfigError",
+    "RotorConfig",
+    "BladeConfig",
+    "FlightConfig",
+    "WakeConfig",
+    "NumericsConfig",
+    "TrimConfig",
+    "Config",
+    "load_config",
+    "parse_override",
+    "WAKE_MODELS",
+]
+
+WAKE_MODELS = ("uniform", "pitt-peters", "peters-he")
+BLADE_MODELS = ("elastic", "rigid")
+TRIM_MODES = ("propulsive", "wind-tunnel")
+INTEGRATORS = ("rk4", "lawson-rk4", "adaptive")
+
+
+class ConfigError(ValueError):
+    """A configuration value outside its accepted range (the message names the key)."""
+
+
+def _check_number(key: str, value: Any, lo: float | None = None, hi: float | None = None,
+                  lo_open: bool = False, hi_open: bool = False) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{key} must be a finite number, got {value!r}")
+    rng = f"{'(' if lo_open else '['}{'-inf' if lo is None else lo}, " \
+          f"{'inf' if hi is None else hi}{')' if hi_open else ']'}"
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        raise ConfigError(f"{key} = {value!r} is outside the accepted range {rng}")
+    if hi is not None and (value > hi or (hi_open and value == hi)):
+        raise ConfigError(f"{key} = {value!r} is outside the accepted range {rng}")
+
+
+def _check_int(key: str, value: Any, lo: int, hi: int | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{key} must be an integer >= {lo}"
+                          f"{'' if hi is None else f' and <= {hi}'}, got {value!r}")
+    if value < lo or (hi is not None and value > hi):
+        raise ConfigError(f"{key} = {value} is outside the accepted range "
+                          f"[{lo}, {'inf' if hi is None else hi}]")
+
+
+def _check_choice(key: str, value: Any, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ConfigError(f"{key} = {value!r} is not one of {', '.join(map(repr, choices))}")
+
+
+@dataclass(frozen=True)
+class RotorConfig:
+    """Rotor geometry and airfoil.
+
+    blades: Q, number of identical blades (>= 1). solidity: sigma = Q c / (pi R).
+    lift_slope: a, per rad. lock_number: gamma = rho a c R^4 / I_b (I_b = m R^3 / 3).
+    drag_coefficient: Cd0. moment_coefficient: Cm0 about the quarter chord (= elastic axis).
+    twist: linear twist theta_tw (rad), pitch theta(x) = theta_control + theta_tw x (root
+    reference). root_cutout: aerodynamic loads act on [root_cutout, 1]. precone: beta_p (rad).
+    reverse_flow: True takes the section speed as |U| (exact reverse flow); False uses the signed
+    tangential speed U_T, the classical small-angle treatment. radius (m) and speed_rpm are
+    optional and only convert results to dimensional units. mass_radius_of_gyration: k_m / R of
+    the section about the elastic axis (sets the torsional inertia; default 0.025).
+    """
+
+    blades: int = 3
+    solidity: float = 0.05
+    lift_slope: float = 6.28
+    lock_number: float = 5.0
+    drag_coefficient: float = 0.01
+    moment_coefficient: float = 0.0
+    twist: float = 0.0
+    root_cutout: float = 0.0
+    precone: float = 0.0
+    reverse_flow: bool = True
+    mass_radius_of_gyration: float = 0.025
+    radius: float | None = None
+    speed_rpm: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_int("rotor.blades", self.blades, 1, 64)
+        _check_number("rotor.solidity", self.solidity, 0.0, 1.0, lo_open=True)
+        _check_number("rotor.lift_slope", self.lift_slope, 0.0, 10.0, lo_open=True)
+        _check_number("rotor.lock_number", self.lock_number, 0.0, 50.0, lo_open=True)
+        _check_number("rotor.drag_coefficient", self.drag_coefficient, 0.0, 1.0)
+        _check_number("rotor.moment_coefficient", self.moment_coefficient, -0.5, 0.5)
+        _check_number("rotor.twist", self.twist, -0.7, 0.7)
+        _check_number("rotor.root_cutout", self.root_cutout, 0.0, 0.9)
+        _check_number("rotor.precone", self.precone, -0.2, 0.2)
+        if not isinstance(self.reverse_flow, bool):
+            raise ConfigError(f"rotor.reverse_flow must be true or false, got {self.reverse_flow!r}")
+        _check_number("rotor.mass_radius_of_gyration", self.mass_radius_of_gyration, 0.0, 0.2,
+                      lo_open=True)
+        if self.radius is not None:
+            _check_number("rotor.radius", self.radius, 0.0, None, lo_open=True)
+        if self.speed_rpm is not None:
+            _check_number("rotor.speed_rpm", self.speed_rpm, 0.0, None, lo_open=True)
+
+    @property
+    def chord(self) -> float:
+        """Chord c / R = pi sigma / Q."""
+        return math.pi * self.solidity / self.blades
+
+
+@dataclass(frozen=True)
+class BladeConfig:
+    """Blade structural model.
+
+    model: "elastic" (uniform cantilever, Hodges-Dowell moderate deflections) or "rigid"
+    (spring-restrained rigid flap, lag and pitch about hinges at hinge_offset).
+    flap_modes, lag_modes, torsion_modes: modes kept (>= 0; rigid: 0 or 1 each).
+    flap_frequency, lag_frequency, torsion_frequency: first ROTATING natural frequencies, per
+    rev, at zero pitch with aerodynamics off; the stiffnesses are chosen to match them.
+    coupling: structural flap-lag coupling R in [0, 1] (the bending principal axes turn with
+    R times the control pitch; 1 = pitch bearing at the root, whole blade turns).
+    structural_damping: viscous damping ratio applied to every mode. hinge_offset: e / R,
+    rigid model only.
+    """
+
+    model: str = "elastic"
+    flap_modes: int = 2
+    lag_modes: int = 2
+    torsion_modes: int = 2
+    flap_frequency: float = 1.15
+    lag_frequency: float = 0.7
+    torsion_frequency: float = 5.0
+    coupling: float = 1.0
+    structural_damping: float = 0.0
+    hinge_offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_choice("blade.model", self.model, BLADE_MODELS)
+        hi = 1 if self.model == "rigid" else 8
+        _check_int("blade.flap_modes", self.flap_modes, 0, hi)
+        _check_int("blade.lag_modes", self.lag_modes, 0, hi)
+        _check_int("blade.torsion_modes", self.torsion_modes, 0, hi)
+        if self.flap_modes + self.lag_modes + self.torsion_modes == 0:
+            raise ConfigError("blade.flap_modes + blade.lag_modes + blade.torsion_modes must be >= 1")
+        _check_number("blade.flap_frequency", self.flap_frequency, 0.0, 20.0, lo_open=True)
+        _check_number("blade.lag_frequency", self.lag_frequency, 0.0, 20.0, lo_open=True)
+        _check_number("blade.torsion_frequency", self.torsion_frequency, 1.0, 40.0, lo_open=True)
+        _check_number("blade.coupling", self.coupling, 0.0, 1.0)
+        _check_number("blade.structural_damping", self.structural_damping, 0.0, 0.5)
+        _check_number("blade.hinge_offset", self.hinge_offset, 0.0, 0.5)
+        if self.model == "elastic" and self.hinge_offset != 0.0:
+            raise ConfigError("blade.hinge_offset applies to blade.model = 'rigid' only")
+
+
+@dataclass(frozen=True)
+class FlightConfig:
+    """Flight condition and prescribed controls.
+
+    advance_ratio: mu = V cos(alpha_s) / (Omega R) >= 0. thrust_level: target C_T / sigma.
+    flat_plate_area: f / (pi R^2). collective theta_0, lateral_cyclic theta_1c, longitudinal_cyclic
+    theta_1s (pitch theta = theta_0 + theta_1c cos psi + theta_1s sin psi + theta_tw x), and
+    shaft_tilt alpha_s, positive FORWARD (nose down), so the free-stream inflow through the disk is
+    lambda_f = mu tan(alpha_s); all in rad. Used as given by simulation and wind-tunnel cases, and
+    as the starting point of propulsive trim.
+    """
+
+    advance_ratio: float = 0.0
+    thrust_level: float = 0.1
+    flat_plate_area: float = 0.01
+    collective: float = 0.0
+    lateral_cyclic: float = 0.0
+    longitudinal_cyclic: float = 0.0
+    shaft_tilt: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_number("flight.advance_ratio", self.advance_ratio, 0.0, 1.0)
+        _check_number("flight.thrust_level", self.thrust_level, -0.1, 0.3)
+        _check_number("flight.flat_plate_area", self.flat_plate_area, 0.0, 0.2)
+        for key in ("collective", "lateral_cyclic", "longitudinal_cyclic"):
+            _check_number(f"flight.{key}", getattr(self, key), -0.7, 0.7)
+        _check_number("flight.shaft_tilt", self.shaft_tilt, -0.5, 0.5)
+
+    @property
+    def controls(self) -> tuple[float, float, float, float]:
+        """(theta_0, theta_1c, theta_1s, alpha_s) in rad."""
+        return (self.collective, self.lateral_cyclic, self.longitudinal_cyclic, self.shaft_tilt)
+
+
+@dataclass(frozen=True)
+class WakeConfig:
+    """Inflow model.
+
+    model: "uniform" (momentum theory, held constant through a transient: the study's linear
+    theory), "pitt-peters" (3-state dynamic inflow) or "peters-he" (finite-state 3-D wake).
+    harmonics: M >= 0, shape_functions: S >= 1 (Peters-He only; (2M + 1) S states).
+    """
+
+    model: str = "uniform"
+    harmonics: int = 9
+    shape_functions: int = 3
+
+    def __post_init__(self) -> None:
+        _check_choice("wake.model", self.model, WAKE_MODELS)
+        _check_int("wake.harmonics", self.harmonics, 0, 40)
+        _check_int("wake.shape_functions", self.shape_functions, 1, 20)
+
+
+@dataclass(frozen=True)
+class NumericsConfig:
+    """Numerical settings.
+
+    steps_per_rev: fixed steps of the azimuth integrator per revolution (a multiple of Q keeps
+    the 2 pi / Q shooting exact). gauss_points: spanwise Gauss-Legendre points per blade.
+    integrator: "lawson-rk4" (default; RK4 in the frame of the exact linear structural
+    propagator, so stiff torsion modes are not damped numerically), "rk4" (classical), or
+    "adaptive" (scipy DOP853, simulate only). rtol: tolerance of the adaptive integrator.
+    """
+
+    steps_per_rev: int = 72
+    gauss_points: int = 16
+    integrator: str = "lawson-rk4"
+    rtol: float = 1e-9
+
+    def __post_init__(self) -> None:
+        _check_int("numerics.steps_per_rev", self.steps_per_rev, 8, 100000)
+        _check_int("numerics.gauss_points", self.gauss_points, 4, 64)
+        _check_choice("numerics.integrator", self.integrator, INTEGRATORS)
+        _check_number("numerics.rtol", self.rtol, 1e-14, 1e-2)
+
+
+@dataclass(frozen=True)
+class TrimConfig:
+    """Trim settings: mode "propulsive" (solve theta_0, theta_1c, theta_1s, alpha_s) or
+    "wind-tunnel" (controls prescribed by flight.*); fixed Newton damping factor; tolerance on
+    the scaled residual; maximum Newton iterations."""
+
+    mode: str = "propulsive"
+    newton_damping: float = 0.7
+    tolerance: float = 1e-8
+    max_iterations: int = 60
+
+    def __post_init__(self) -> None:
+        _check_choice("trim.mode", self.mode, TRIM_MODES)
+        _check_number("trim.newton_damping", self.newton_damping, 0.0, 1.0, lo_open=True)
+        _check_number("trim.tolerance", self.tolerance, 1e-14, 1e-2)
+        _check_int("trim.max_iterations", self.max_iterations, 1, 1000)
+
+
+@dataclass(frozen=True)
+class Config:
+    """A whole case: rotor, blade, flight, wake, numerics and trim sections."""
+
+    rotor: RotorConfig = field(default_factory=RotorConfig)
+    blade: BladeConfig = field(default_factory=BladeConfig)
+    flight: FlightConfig = field(default_factory=FlightConfig)
+    wake: WakeConfig = field(default_factory=WakeConfig)
+    numerics: NumericsConfig = field(default_factory=NumericsConfig)
+    trim: TrimConfig = field(default_factory=TrimConfig)
+
+    def __post_init__(self) -> None:
+        if self.blade.model == "rigid" and self.rotor.root_cutout < 0.0:
+            raise ConfigError("rotor.root_cutout must be >= 0")
+
+    def replace(self, overrides: Mapping[str, Any] | None = None, **sections: Any) -> Config:
+        """A copy with ``{"section.key": value}`` overrides applied (validated)."""
+        return _apply_overrides(self, dict(overrides or {}), sections)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Plain nested dict (TOML/JSON-ready; None values are dropped)."""
+        out: dict[str, dict[str, Any]] = {}
+        for f in fields(self):
+            sec = dataclasses.asdict(getattr(self, f.name))
+            out[f.name] = {k: v for k, v in sec.items() if v is not None}
+        return out
+
+
+_SECTIONS = {f.name: f for f in fields(Config)}
+
+
+def _section_types(name: str) -> dict[str, Any]:
+    cls = type(getattr(Config(), name))
+    return {f.name: f.type for f in fields(cls)}
+
+
+def _coerce(key: str, ftype: str, value: Any) -> Any:
+    """Coerce a parsed override to the field's declared type (annotation string)."""
+    if "bool" in ftype:
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, str) and value.lower() in ("true", "false"):
+            return value.lower() == "true"
+        raise ConfigError(f"{key} must be true or false, got {value!r}")
+    if ftype.startswith("int"):
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        return value
+    if ftype.startswith("float"):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return float(value)
+        return value
+    return value
+
+
+def _apply_overrides(cfg: Config, overrides: dict[str, Any], sections: dict[str, Any]) -> Config:
+    changes: dict[str, dict[str, Any]] = {}
+    for name, values in sections.items():
+        if name not in _SECTIONS:
+            raise ConfigError(f"unknown section {name!r}; sections are {', '.join(_SECTIONS)}")
+        if dataclasses.is_dataclass(values):
+            values = dataclasses.asdict(values)
+        for k, v in dict(values).items():
+            overrides[f"{name}.{k}"] = v
+    for key, value in overrides.items():
+        if not isinstance(key, str) or key.count(".") != 1:
+            raise ConfigError(f"override key {key!r} must be of the form section.key")
+        sec, name = key.split(".")
+        if sec not in _SECTIONS:
+            raise ConfigError(f"unknown section in {key!r}; sections are {', '.join(_SECTIONS)}")
+        types = _section_types(sec)
+        if name not in types:
+            raise ConfigError(f"unknown key {key!r}; {sec} keys are {', '.join(types)}")
+        changes.setdefault(sec, {})[name] = _coerce(key, str(types[name]), value)
+    new = {}
+    for sec, vals in changes.items():
+        new[sec] = dataclasses.replace(getattr(cfg, sec), **vals)
+    return dataclasses.replace(cfg, **new)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse one ``section.key=value`` string (value in TOML syntax; a bare word is a string)."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r} must look like section.key=value")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    if key.count(".") != 1 or not all(key.split(".")):
+        raise ConfigError(f"--set {text!r}: the key must be of the form section.key")
+    if raw == "":
+        raise ConfigError(f"--set {text!r}: missing value")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def load_config(path: str | Path | None = None,
+                overrides: Mapping[str, Any] | None = None) -> Config:
+    """Load a case: the built-in baseline, updated by a TOML file and then by overrides.
+
+    Parameters
+    ----------
+    path : TOML file with [rotor], [blade], [flight], [wake], [numerics], [trim] tables
+        (all optional). None gives the baseline.
+    overrides : ``{"section.key": value}``, applied after the file.
+
+    Raises
+    ------
+    ConfigError
+        Unknown section or key, wrong type, or a value out of range (the message names it).
+    """
+    cfg = Config()
+    if path is not None:
+        data = tomllib.loads(Path(path).read_text())
+        flat: dict[str, Any] = {}
+        for sec, table in data.items():
+            if not isinstance(table, dict):
+                raise ConfigError(f"{path}: top-level key {sec!r} must be a [section] table")
+            for k, v in table.items():
+                flat[f"{sec}.{k}"] = v
+        cfg = _apply_overrides(cfg, flat, {})
+    if overrides:
+        cfg = _apply_overrides(cfg, dict(overrides), {})
+    return cfg

@@ -1,0 +1,188 @@
+"""Time integration over azimuth: fixed-step (Lawson) RK4 with batching, and adaptive DOP853.
+
+The default ``lawson-rk4`` is the classical RK4 applied in the frame of the exact propagator
+exp(A0 psi) of the linear structural operator A0 (aerodynamics off, zero pitch): the
+integrating-factor method of Lawson (SIAM J. Numer. Anal. 4, 1967). Bending and torsion
+frequencies up to ~15/rev then carry no numerical damping or phase error of their own; the
+error is that of RK4 on the remaining (aerodynamic, wake, nonlinear) dynamics. ``rk4`` is the
+plain method. Both are pure array code, work on complex states (complex-step derivatives) and
+on any batch; one step is 2 pi / numerics.steps_per_rev of azimuth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .config import Config
+from .rotor import RotorSystem, build_rotor, hub_loads, HubLoads, rhs
+
+__all__ = ["step", "propagate", "simulate", "TimeHistory", "as_system"]
+
+
+def as_system(case: Config | RotorSystem) -> RotorSystem:
+    """Accept a configuration or an already built rotor system."""
+    return case if isinstance(case, RotorSystem) else build_rotor(case)
+
+
+def _apply_blades(mat: np.ndarray, x: np.ndarray, sysm: RotorSystem) -> np.ndarray:
+    """Apply a per-blade (2n x 2n) matrix to the blade part of x; wake part unchanged."""
+    bsz, nb = x.shape[0], sysm.n_blade_states
+    blades = x[:, :nb].reshape(bsz, sysm.n_blades, 2 * sysm.n_modes) @ mat.T
+    return np.concatenate([blades.reshape(bsz, nb), x[:, nb:]], axis=1)
+
+
+def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, h: float | None = None,
+         method: str | None = None) -> np.ndarray:
+    """One integrator step of size h (default 2 pi / steps_per_rev) from azimuth psi."""
+    method = method or sysm.config.numerics.integrator
+    if method == "rk4" or (h is not None and h != sysm.lawson_step):
+        h = sysm.lawson_step if h is None else h
+        k1 = rhs(psi, x, u, sysm)
+        k2 = rhs(psi + h / 2, x + h / 2 * k1, u, sysm)
+        k3 = rhs(psi + h / 2, x + h / 2 * k2, u, sysm)
+        k4 = rhs(psi + h, x + h * k3, u, sysm)
+        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    h = sysm.lawson_step
+    E = sysm.lawson_half
+    A = _structural_rate(sysm)
+
+    def nonlinear(p, y):
+        return rhs(p, y, u, sysm) - _apply_blades(A, y, sysm)
+
+    k1 = nonlinear(psi, x)
+    ex = _apply_blades(E, x, sysm)
+    k2 = nonlinear(psi + h / 2, _apply_blades(E, x + h / 2 * k1, sysm))
+    k3 = nonlinear(psi + h / 2, ex + h / 2 * k2)
+    e2x = _apply_blades(E, ex, sysm)
+    k4 = nonlinear(psi + h, e2x + h * _apply_blades(E, k3, sysm))
+    inner = _apply_blades(E, _apply_blades(E, k1, sysm) + 2 * (k2 + k3), sysm)
+    return e2x + h / 6 * (inner + k4)
+
+
+_A_CACHE: dict[int, np.ndarray] = {}
+
+
+def _structural_rate(sysm: RotorSystem) -> np.ndarray:
+    from .rotor import structural_operator
+    key = id(sysm.lawson_half)
+    if key not in _A_CACHE:
+        if len(_A_CACHE) > 64:
+            _A_CACHE.clear()
+        _A_CACHE[key] = structural_operator(sysm)
+    return _A_CACHE[key]
+
+
+def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_steps: int = 1,
+              record: bool = False, method: str | None = None,
+              callback: Callable | None = None):
+    """Integrate ``n_steps`` fixed steps from (psi0, x0) with controls held at ``u``.
+
+    x0 (B, n_states), u (B, 4), psi0 scalar or (B,). Returns the final state, or with
+    ``record`` the array of shape (n_steps + 1, B, n_states) including x0.
+    """
+    h = sysm.lawson_step
+    x = np.asarray(x0)
+    out = [x] if record else None
+    psi = np.asarray(psi0, dtype=float)
+    for i in range(n_steps):
+        x = step(psi + i * h, x, u, sysm, method=method)
+        if record:
+            out.append(x)
+    return np.stack(out) if record else x
+
+
+@dataclass(frozen=True)
+class TimeHistory:
+    """A simulated time history.
+
+    psi (N,) azimuth of blade 1 in rad (time by 1/Omega); x (N, B, n_states); controls (B, 4)
+    in rad; labels of the states. ``hub_loads()`` gives the instantaneous hub load
+    coefficients (N, B) by force summation; ``mean_loads()`` their revolution average.
+    """
+
+    psi: np.ndarray
+    x: np.ndarray
+    controls: np.ndarray
+    system: RotorSystem
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self.system.state_labels
+
+    def hub_loads(self) -> HubLoads:
+        n, bsz, ns = self.x.shape
+        psi = np.repeat(self.psi, bsz)
+        u = np.tile(self.controls, (n, 1))
+        sysm = self.system
+        mu = np.asarray(sysm.advance_ratio)
+        lam = np.asarray(sysm.uniform_inflow)
+        if mu.ndim or lam.ndim:
+            sysm = sysm.with_flight(np.tile(np.broadcast_to(mu, (bsz,)), n),
+                                    np.tile(np.broadcast_to(lam, (bsz,)), n))
+        hl = hub_loads(psi, self.x.reshape(n * bsz, ns), u, sysm)
+        return HubLoads(*(a.reshape(n, bsz) for a in (hl.CT, hl.CH, hl.CY, hl.CQ, hl.CMx,
+                                                      hl.CMy)))
+
+    def mean_loads(self, revolutions: float = 1.0) -> dict[str, np.ndarray]:
+        """Average of each hub load over the last ``revolutions`` (trapezoid, periodic)."""
+        hl = self.hub_loads()
+        span = revolutions * 2 * np.pi
+        sel = self.psi >= self.psi[-1] - span - 1e-9
+        out = {}
+        for name in ("CT", "CH", "CY", "CQ", "CMx", "CMy"):
+            vals = getattr(hl, name)[sel]
+            out[name] = vals[:-1].mean(axis=0)       # uniform periodic samples: rectangle rule
+        return out
+
+
+def simulate(case: Config | RotorSystem, controls=None, x0=None, revolutions: float = 5.0,
+             psi0: float = 0.0) -> TimeHistory:
+    """Simulate the rotor with controls held constant.
+
+    Parameters
+    ----------
+    case : configuration or rotor system.
+    controls : (theta_0, theta_1c, theta_1s, alpha_s) in rad, shape (4,) or (B, 4); default
+        the configured flight.* controls.
+    x0 : initial state (n_states,) or (B, n_states); default undeflected, wake at rest.
+    revolutions : length of the run in revolutions (rounded to whole steps).
+
+    The integrator is ``numerics.integrator``; "adaptive" uses scipy DOP853 with
+    ``numerics.rtol`` and samples the solution at the fixed-step grid.
+    """
+    sysm = as_system(case)
+    u = sysm.controls if controls is None else np.asarray(controls, dtype=float)
+    u = np.atleast_2d(u)
+    x = sysm.zero_state(u.shape[0]) if x0 is None else np.atleast_2d(np.asarray(x0, float))
+    if x.shape[0] != u.shape[0]:
+        if x.shape[0] == 1:
+            x = np.repeat(x, u.shape[0], axis=0)
+        elif u.shape[0] == 1:
+            u = np.repeat(u, x.shape[0], axis=0)
+        else:
+            raise ValueError(f"x0 batch {x.shape[0]} and controls batch {u.shape[0]} differ")
+    if x.shape[1] != sysm.n_states:
+        raise ValueError(f"x0 has {x.shape[1]} states, the rotor has {sysm.n_states}")
+    if not np.isfinite(revolutions) or revolutions <= 0:
+        raise ValueError(f"revolutions must be > 0, got {revolutions}")
+    n_steps = max(1, int(round(revolutions * sysm.config.numerics.steps_per_rev)))
+    psi = psi0 + sysm.lawson_step * np.arange(n_steps + 1)
+    if sysm.config.numerics.integrator == "adaptive":
+        bsz, ns = x.shape
+
+        def fun(t, y):
+            return rhs(t, y.reshape(bsz, ns), u, sysm).ravel()
+
+        rtol = sysm.config.numerics.rtol
+        sol = solve_ivp(fun, (psi[0], psi[-1]), x.ravel(), method="DOP853", t_eval=psi,
+                        rtol=rtol, atol=rtol * 1e-3)
+        if not sol.success:
+            raise RuntimeError(f"adaptive integration failed: {sol.message}")
+        traj = sol.y.T.reshape(n_steps + 1, bsz, ns)
+    else:
+        traj = propagate(sysm, x, u, psi0, n_steps, record=True)
+    return TimeHistory(psi=psi, x=traj, controls=u, system=sysm)

@@ -1,0 +1,400 @@
+"""The rotor system: Q elastic blades plus inflow states, and its one state derivative.
+
+``rhs(psi, x, u, system)`` is the whole physics: a pure function over arrays with a leading
+batch axis. Trim, Floquet analysis, simulation and the Gymnasium environments all call it.
+
+State layout (``RotorSystem.state_labels`` names every entry): for blade k = 1..Q, at azimuth
+psi_k = psi + 2 pi (k - 1) / Q, its modal displacements q (flap modes, lag modes, torsion
+modes) then its modal velocities dq/dpsi; after all blades, the inflow (wake) states.
+Controls ``u`` = (theta_0, theta_1c, theta_1s, alpha_s) in rad: pitch
+theta = theta_0 + theta_1c cos psi_k + theta_1s sin psi_k + theta_tw x + phi, and shaft tilt
+alpha_s positive forward (free-stream inflow lambda_f = mu tan alpha_s).
+
+Equations (docs/physics.md derives them): Hodges-Dowell moderate-deflection equations for a
+uniform blade with coincident elastic, mass and aerodynamic axes (Hodges & Dowell, NASA TN
+D-7818; Hodges & Ormiston, NASA TN D-8192), second-order ordering, written as the virtual work
+of the absolute acceleration of the elastic axis in the rotating, preconed frame (Coriolis and
+centrifugal terms, foreshortening u = -1/2 int (v'^2 + w'^2)), bending energy with principal
+axes turned by the section pitch R theta_control + theta_tw x + phi, torsional inertia with the
+propeller moment, and quasi-steady strip aerodynamics on the deformed blade.
+
+Units: loads per unit span by m Omega^2 R (m the blade mass per length); the Lock number
+gamma = 3 rho a c R / m turns the aerodynamic force into (gamma / 6a) U^2 C. Time is psi.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from .blade import BladeStructure, build_blade
+from .config import Config
+from .quadrature import running_integral_matrix
+from .wake.models import make_inflow
+
+__all__ = ["RotorSystem", "build_rotor", "rhs", "evaluate", "hub_loads", "HubLoads",
+           "momentum_inflow", "CONTROL_NAMES", "LOAD_NAMES"]
+
+CONTROL_NAMES = ("collective", "lateral_cyclic", "longitudinal_cyclic", "shaft_tilt")
+LOAD_NAMES = ("CT", "CH", "CY", "CQ", "CMx", "CMy")
+
+
+def momentum_inflow(ct: float, mu: float, alpha_s: float) -> float:
+    """Induced inflow lambda_i of uniform momentum theory.
+
+    Solves lambda = mu tan(alpha_s) + C_T / (2 sqrt(mu^2 + lambda^2)) for lambda and returns
+    lambda_i = lambda - mu tan(alpha_s) (positive down, by Omega R). C_T = 0 gives 0.
+    """
+    lam_f = mu * np.tan(alpha_s)
+    if ct == 0.0:
+        return 0.0
+    f = lambda lam: lam - lam_f - ct / (2.0 * np.sqrt(mu * mu + lam * lam))  # noqa: E731
+    lo, hi = lam_f + 1e-12 * np.sign(ct), lam_f + np.sign(ct) * (abs(ct) ** 0.5 + 1.0)
+    lam = brentq(f, min(lo, hi), max(lo, hi), xtol=1e-15, rtol=1e-14, maxiter=200)
+    return float(lam - lam_f)
+
+
+@dataclass(frozen=True)
+class RotorSystem:
+    """Precomputed, immutable description of the rotor; the ``parameters`` of ``rhs``.
+
+    Flight quantities that may differ across a batch (``advance_ratio`` mu and the held uniform
+    induced inflow ``uniform_inflow``) are floats or arrays of shape (B,); change them with
+    :meth:`with_flight`.
+    """
+
+    config: Config
+    blade: BladeStructure
+    wake: Any
+    n_blades: int
+    n_modes: int
+    n_blade_states: int
+    n_states: int
+    blade_psi: np.ndarray
+    state_labels: tuple[str, ...]
+    advance_ratio: Any
+    uniform_inflow: Any
+    # precomputed matrices
+    Sq: np.ndarray
+    Sd: np.ndarray
+    P: np.ndarray
+    run_s: np.ndarray
+    ws: np.ndarray
+    sl: dict
+    damping: np.ndarray
+    minv: np.ndarray
+    k_aero: float
+    load_to_wake: float
+    load_coef: float
+    lawson_half: np.ndarray
+    lawson_step: float
+
+    def with_flight(self, advance_ratio: Any = None, uniform_inflow: Any = None) -> RotorSystem:
+        """A copy with another advance ratio and/or held uniform inflow (floats or (B,))."""
+        return dataclasses.replace(
+            self,
+            advance_ratio=self.advance_ratio if advance_ratio is None else advance_ratio,
+            uniform_inflow=self.uniform_inflow if uniform_inflow is None else uniform_inflow)
+
+    @property
+    def controls(self) -> np.ndarray:
+        """The configured (prescribed) controls, shape (4,)."""
+        return np.array(self.config.flight.controls, dtype=float)
+
+    def zero_state(self, batch: int = 1) -> np.ndarray:
+        """Undeflected blades, wake states at zero."""
+        return np.zeros((batch, self.n_states))
+
+
+def _block(n_modes: int, offset: int, shapes: np.ndarray) -> np.ndarray:
+    out = np.zeros((n_modes, shapes.shape[1]))
+    out[offset:offset + shapes.shape[0]] = shapes
+    return out
+
+
+def _assemble(groups: list[tuple[str, np.ndarray]]) -> tuple[np.ndarray, dict]:
+    """Stack column groups into one matrix; return it and the name -> slice map."""
+    cols, slices, start = [], {}, 0
+    for name, mat in groups:
+        slices[name] = slice(start, start + mat.shape[1])
+        start += mat.shape[1]
+        cols.append(mat)
+    return np.concatenate(cols, axis=1), slices
+
+
+def build_rotor(cfg: Config) -> RotorSystem:
+    """Build the rotor system (blade shapes, stiffnesses, wake model, matrices) of a case."""
+    b = build_blade(cfg)
+    rc, nf, nl, nt = cfg.rotor, b.n_flap, b.n_lag, b.n_torsion
+    n = b.n_modes
+    of, ol, ot = 0, nf, nf + nl
+    F, L, T = (lambda s: _block(n, of, s)), (lambda s: _block(n, ol, s)), (lambda s: _block(n, ot, s))
+    # fields from q: at structural points, bending stations, torsion stations, aero points
+    Sq, sl_q = _assemble([
+        ("w_s", F(b.W_s)), ("wp_s", F(b.Wp_s)), ("v_s", L(b.V_s)), ("vp_s", L(b.Vp_s)),
+        ("phi_s", T(b.T_s)), ("kw", F(b.W_curv)), ("kv", L(b.V_curv)), ("phi_b", T(b.T_b)),
+        ("phip", T(b.T_stiff)), ("w_a", F(b.W_a)), ("wp_a", F(b.Wp_a)), ("v_a", L(b.V_a)),
+        ("vp_a", L(b.Vp_a)), ("phi_a", T(b.T_a))])
+    Sd, sl_d = _assemble([
+        ("wd_s", F(b.W_s)), ("vd_s", L(b.V_s)), ("wpd_s", F(b.Wp_s)), ("vpd_s", L(b.Vp_s)),
+        ("wd_a", F(b.W_a)), ("vd_a", L(b.V_a))])
+    ws, wa = b.quad_s.w, b.quad_a.w
+    # generalized-force projection: force fields -> modal forces (one matmul)
+    P, sl_f = _assemble([
+        ("f_w", F(b.W_s * ws)), ("f_v", L(b.V_s * ws)), ("f_phi", T(b.T_s * ws)),
+        ("a_w", F(b.Wp_s * ws)), ("a_v", L(b.Vp_s * ws)),
+        ("m_w", F(b.W_curv * b.b_w)), ("m_v", L(b.V_curv * b.b_w)), ("m_phi", T(b.T_b * b.b_w)),
+        ("gj", T(b.T_stiff * b.t_w)),
+        ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa)), ("Ma", T(b.T_a * wa))])
+    sl = {"q": sl_q, "d": sl_d, "f": sl_f}
+    x_a = b.quad_a.x
+    wake = make_inflow(cfg.wake.model, cfg.wake.harmonics, cfg.wake.shape_functions, x_a)
+    Q = rc.blades
+    nbs = 2 * n * Q
+    labels = []
+    for k in range(Q):
+        labels += [f"b{k + 1}.{m}" for m in b.labels] + [f"b{k + 1}.{m}_dot" for m in b.labels]
+    labels += [f"wake.{s}" for s in wake.labels]
+    chord = rc.chord
+    lam_i = momentum_inflow(rc.solidity * cfg.flight.thrust_level, cfg.flight.advance_ratio,
+                            cfg.flight.shaft_tilt)
+    sysm = RotorSystem(
+        config=cfg, blade=b, wake=wake, n_blades=Q, n_modes=n, n_blade_states=nbs,
+        n_states=nbs + wake.n_states, blade_psi=2.0 * np.pi * np.arange(Q) / Q,
+        state_labels=tuple(labels), advance_ratio=cfg.flight.advance_ratio,
+        uniform_inflow=lam_i, Sq=Sq, Sd=Sd, P=np.ascontiguousarray(P.T),
+        run_s=running_integral_matrix(b.quad_s, b.quad_s.x), ws=ws, sl=sl,
+        damping=np.zeros(n), minv=1.0 / b.mass,
+        k_aero=rc.lock_number / (6.0 * rc.lift_slope),
+        load_to_wake=3.0 * rc.lift_slope * chord / rc.lock_number,
+        load_coef=3.0 * rc.lift_slope * chord / (np.pi * rc.lock_number),
+        lawson_half=np.eye(2 * n), lawson_step=0.0)
+    # structural damping: 2 zeta omega_i m_i on each mode, omega_i from the diagonal stiffness
+    kdiag = np.diag(structural_stiffness(sysm))
+    damping = 2.0 * cfg.blade.structural_damping * np.sqrt(np.maximum(kdiag, 0.0) * b.mass)
+    sysm = dataclasses.replace(sysm, damping=damping)
+    # Lawson propagator of the linear structural operator (aerodynamics off, zero pitch)
+    h = 2.0 * np.pi / cfg.numerics.steps_per_rev
+    a0 = structural_operator(sysm)
+    return dataclasses.replace(sysm, lawson_half=expm(a0 * h / 2.0), lawson_step=h)
+
+
+def structural_stiffness(sysm: RotorSystem) -> np.ndarray:
+    """Linear modal stiffness K0 of one blade at zero pitch, aerodynamics off (n x n)."""
+    n = sysm.n_modes
+    jac = _structural_jacobian(sysm)
+    return -jac[n:, :n] * sysm.blade.mass[:, None]
+
+
+def structural_operator(sysm: RotorSystem) -> np.ndarray:
+    """First-order operator A0 (2n x 2n) of one blade: aero off, zero state, zero pitch."""
+    return _structural_jacobian(sysm)
+
+
+def _structural_jacobian(sysm: RotorSystem) -> np.ndarray:
+    """Complex-step Jacobian of one blade's structural dynamics about the zero state."""
+    n = sysm.n_modes
+    h = 1e-30
+    x = np.zeros((2 * n, 2 * n), dtype=complex)
+    x[np.arange(2 * n), np.arange(2 * n)] = 1j * h
+    q, qd = x[:, None, :n], x[:, None, n:]
+    zeros = np.zeros((2 * n, 4))
+    qdd = _blade_accel(np.zeros((2 * n, 1)), q, qd, zeros, sysm, aero=False)[0]
+    out = np.concatenate([qd[:, 0, :], qdd[:, 0, :]], axis=1)
+    return (out.imag / h).T
+
+
+def _blade_accel(psi_b, q, qd, u, sysm: RotorSystem, aero: bool = True, z=None,
+                 want_loads: bool = False):
+    """Modal accelerations of every blade, the wake loading, and optionally section loads.
+
+    psi_b (B, Q) blade azimuths; q, qd (B, Q, n); u (B, 4).
+    """
+    cfg, b, sl = sysm.config, sysm.blade, sysm.sl
+    rc = cfg.rotor
+    bp = rc.precone
+    cb, sb = np.cos(bp), np.sin(bp)
+    fq = q @ sysm.Sq
+    fd = qd @ sysm.Sd
+    g = lambda name: fq[..., sl["q"][name]]  # noqa: E731
+    d = lambda name: fd[..., sl["d"][name]]  # noqa: E731
+    th0, th1c, th1s = u[:, 0:1], u[:, 1:2], u[:, 2:3]
+    cpsi, spsi = np.cos(psi_b), np.sin(psi_b)
+    th_ctrl = th0 + th1c * cpsi + th1s * spsi                      # (B, Q)
+    th_ddot = -(th1c * cpsi + th1s * spsi)
+    xs = b.quad_s.x
+    # --- inertia in the rotating, preconed frame (absolute acceleration of the elastic axis)
+    w_s, v_s, vd_s, wd_s = g("w_s"), g("v_s"), d("vd_s"), d("wd_s")
+    integrand = g("vp_s") * d("vpd_s") + g("wp_s") * d("wpd_s")
+    u_dot = -(integrand @ sysm.run_s.T)                              # foreshortening rate
+    tail_vd = (vd_s * sysm.ws).sum(axis=-1, keepdims=True) - vd_s @ sysm.run_s.T
+    axial = -b.tension - 2.0 * cb * tail_vd                          # int_x^1 a_1 (2nd order)
+    f_v = -2.0 * cb * u_dot + 2.0 * sb * wd_s + v_s
+    f_w = -2.0 * sb * vd_s + sb * sb * w_s - cb * sb * xs
+    th_tot_s = th_ctrl[..., None] + rc.twist * xs + g("phi_s")
+    f_phi = -b.km2 * (th_ddot[..., None] + cb * cb * np.sin(th_tot_s) * np.cos(th_tot_s))
+    # --- bending with principal axes turned by R theta_control + theta_tw x + phi
+    th_b = cfg.blade.coupling * th_ctrl[..., None] + rc.twist * b.b_x + g("phi_b")
+    c, s = np.cos(th_b), np.sin(th_b)
+    kw, kv = g("kw"), g("kv")
+    kap_n = -kv * s + kw * c          # flapwise curvature (about the chord line), EI_flap
+    kap_c = kv * c + kw * s           # chordwise curvature, EI_lag
+    ef, el = b.k_flap, b.k_lag
+    m_w = -(ef * kap_n * c + el * kap_c * s)
+    m_v = -(-ef * kap_n * s + el * kap_c * c)
+    m_phi = -(el - ef) * kap_n * kap_c
+    gj = -b.k_torsion * g("phip")
+    fields = [f_w, f_v, f_phi, axial * g("wp_s"), axial * g("vp_s"), m_w, m_v, m_phi, gj]
+    loads = None
+    load_wake = None
+    if aero:
+        x_a = b.quad_a.x
+        mu = np.asarray(sysm.advance_ratio)
+        mu_b = mu[:, None, None] if mu.ndim else mu
+        lam_f = mu * np.tan(u[:, 3])
+        lam_i = sysm.wake.induced(z, psi_b, x_a, sysm.uniform_inflow)
+        lam = lam_f[:, None, None] + lam_i
+        ca, sa = cpsi[..., None], spsi[..., None]
+        w_a, v_a, wp_a, vp_a = g("w_a"), g("v_a"), g("wp_a"), g("vp_a")
+        u_r = mu_b * cb * ca - lam * sb + v_a * cb                   # radial flow on the blade
+        ut = x_a * cb + d("vd_a") - w_a * sb + mu_b * sa + vp_a * u_r
+        up = d("wd_a") + v_a * sb + mu_b * sb * ca + cb * lam + wp_a * u_r
+        th_a = th_ctrl[..., None] + rc.twist * x_a + g("phi_a")
+        u2 = ut * ut + up * up
+        speed = np.sqrt(u2) if rc.reverse_flow else ut
+        # C_l U^2 = (a / 2) sin(2 alpha) U^2, alpha = theta - atan2(U_P, U_T), no small angles
+        clu2 = 0.5 * rc.lift_slope * (np.sin(2 * th_a) * (ut * ut - up * up)
+                                      - 2.0 * np.cos(2 * th_a) * ut * up)
+        cl = clu2 / u2
+        k = sysm.k_aero
+        cd = rc.drag_coefficient
+        f2 = -k * speed * (cl * up + cd * ut)      # in-plane, toward the leading edge
+        f3 = k * speed * (cl * ut - cd * up)       # normal to the blade, up
+        ma = k * rc.chord * rc.moment_coefficient * u2
+        fields += [f3, f2, ma]
+        load_wake = sysm.load_to_wake * cb * f3
+        if want_loads:
+            loads = {"f2": f2, "f3": f3, "vp_a": vp_a, "wp_a": wp_a, "v_a": v_a, "w_a": w_a,
+                     "u_dot": u_dot, "v_s": v_s, "w_s": w_s, "vd_s": vd_s, "wd_s": wd_s,
+                     "lam": lam, "ut": ut, "up": up, "alpha": th_a - np.arctan2(up.real, ut.real)}
+    else:
+        zero = np.zeros(q.shape[:-1] + (b.quad_a.x.size,))
+        fields += [zero, zero, zero]
+    force = np.concatenate(fields, axis=-1) @ sysm.P - sysm.damping * qd
+    qdd = force * sysm.minv
+    return qdd, load_wake, loads
+
+
+def _split(x: np.ndarray, sysm: RotorSystem):
+    bsz = x.shape[0]
+    xb = x[:, :sysm.n_blade_states].reshape(bsz, sysm.n_blades, 2, sysm.n_modes)
+    return xb[:, :, 0, :], xb[:, :, 1, :], x[:, sysm.n_blade_states:]
+
+
+def _blade_azimuths(psi, sysm: RotorSystem) -> np.ndarray:
+    psi = np.asarray(psi, dtype=float)
+    return (psi[:, None] if psi.ndim else psi) + sysm.blade_psi[None, :]
+
+
+def rhs(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> np.ndarray:
+    """State derivative dx/dpsi of the rotor, batched.
+
+    Parameters
+    ----------
+    psi : azimuth of blade 1 (rad, = Omega t), scalar or shape (B,).
+    x : states, shape (B, n_states) (layout in ``RotorSystem.state_labels``); real or complex.
+    u : controls (theta_0, theta_1c, theta_1s, alpha_s) in rad, shape (B, 4).
+    sysm : the rotor system from :func:`build_rotor`.
+
+    Returns
+    -------
+    dx/dpsi, shape (B, n_states).
+    """
+    q, qd, z = _split(x, sysm)
+    psi_b = _blade_azimuths(psi, sysm)
+    qdd, load_wake, _ = _blade_accel(psi_b, q, qd, u, sysm, z=z)
+    mu = sysm.advance_ratio
+    zdot = sysm.wake.derivative(z, load_wake, psi_b, sysm.blade.quad_a.w, mu,
+                                np.asarray(mu) * np.tan(u[:, 3]), sysm.uniform_inflow)
+    blade = np.stack([qd, qdd], axis=2).reshape(x.shape[0], -1)
+    return np.concatenate([blade, zdot], axis=1)
+
+
+def evaluate(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> dict:
+    """Section quantities at the aerodynamic points (loads, velocities, angle of attack,
+    inflow) and modal accelerations; for output and plots, not for integration."""
+    q, qd, z = _split(x, sysm)
+    psi_b = _blade_azimuths(psi, sysm)
+    qdd, _, loads = _blade_accel(psi_b, q, qd, u, sysm, z=z, want_loads=True)
+    loads["qdd"] = qdd
+    loads["psi_b"] = psi_b
+    return loads
+
+
+@dataclass(frozen=True)
+class HubLoads:
+    """Hub loads in shaft axes (x aft, y to the advancing side, z up along the shaft).
+
+    Coefficients on rho (Omega R)^2 pi R^2 (forces) and rho (Omega R)^2 pi R^3 (moments), by
+    force summation of aerodynamic and inertial blade loads: CT thrust (+z), CH H-force (+x,
+    aft), CY side force (+y), CQ torque required to turn the rotor, CMx moment about +x
+    (positive lifts the advancing side), CMy moment about +y (positive nose up). Arrays of
+    shape (B,).
+    """
+
+    CT: np.ndarray
+    CH: np.ndarray
+    CY: np.ndarray
+    CQ: np.ndarray
+    CMx: np.ndarray
+    CMy: np.ndarray
+
+    def as_array(self) -> np.ndarray:
+        return np.stack([self.CT, self.CH, self.CY, self.CQ, self.CMx, self.CMy], axis=-1)
+
+
+def hub_loads(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem,
+              inertial: bool = True) -> HubLoads:
+    """Instantaneous hub loads (see :class:`HubLoads`) of a batch of states."""
+    ev = evaluate(psi, x, u, sysm)
+    b, rc = sysm.blade, sysm.config.rotor
+    cb, sb = np.cos(rc.precone), np.sin(rc.precone)
+    psi_b = ev["psi_b"]
+    # aerodynamic section forces, blade frame (e1 radial, e2 lead, e3 normal)
+    xa, wa = b.quad_a.x, b.quad_a.w
+    f2, f3 = ev["f2"], ev["f3"]
+    f1 = -(ev["vp_a"] * f2 + ev["wp_a"] * f3)
+    forces = [(f1, f2, f3, xa + 0 * f2, ev["v_a"], ev["w_a"], wa)]
+    if inertial:
+        xs, ws = b.quad_s.x, b.quad_s.w
+        qdd = ev["qdd"]
+        acc_w = qdd @ sysm.Sq[:, sysm.sl["q"]["w_s"]]
+        acc_v = qdd @ sysm.Sq[:, sysm.sl["q"]["v_s"]]
+        v_s, w_s, vd_s, wd_s = ev["v_s"], ev["w_s"], ev["vd_s"], ev["wd_s"]
+        a1 = -2.0 * vd_s * cb - xs * cb * cb + w_s * sb * cb
+        a2 = acc_v + 2.0 * ev["u_dot"] * cb - 2.0 * wd_s * sb - v_s
+        a3 = acc_w + 2.0 * vd_s * sb - w_s * sb * sb + xs * sb * cb
+        forces.append((-a1, -a2, -a3, xs + 0 * a1, v_s, w_s, ws))
+    tot = np.zeros((x.shape[0], sysm.n_blades, 6), dtype=x.dtype)
+    for g1, g2, g3, r1, r2, r3, w in forces:
+        m1 = r2 * g3 - r3 * g2
+        m2 = r3 * g1 - r1 * g3
+        m3 = r1 * g2 - r2 * g1
+        for i, comp in enumerate((g1, g2, g3, m1, m2, m3)):
+            tot[..., i] += (comp * w).sum(axis=-1)
+    cp, sp = np.cos(psi_b), np.sin(psi_b)
+
+    def to_shaft(v1, v2, v3):
+        rad = v1 * cb - v3 * sb
+        return (rad * cp - v2 * sp, rad * sp + v2 * cp, v1 * sb + v3 * cb)
+
+    fx, fy, fz = to_shaft(tot[..., 0], tot[..., 1], tot[..., 2])
+    mx, my, mz = to_shaft(tot[..., 3], tot[..., 4], tot[..., 5])
+    c = sysm.load_coef
+    s = lambda a: c * a.sum(axis=1)  # noqa: E731
+    return HubLoads(CT=s(fz), CH=s(fx), CY=s(fy), CQ=-s(mz), CMx=s(mx), CMy=s(my))

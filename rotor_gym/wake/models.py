@@ -1,0 +1,191 @@
+"""Inflow models behind one interface: uniform momentum, Pitt-Peters, Peters-He.
+
+Every model is a small immutable object with the same pure, batched methods, so the rotor
+right-hand side plugs any of them in without knowing which one it has:
+
+- ``n_states`` / ``labels``: the wake states appended to the rotor state (may be 0).
+- ``induced(z, psi_b, x, held)``: induced inflow lambda_i (positive DOWN through the disk, by
+  Omega R) at radial stations ``x`` (fractions of R) of every blade, shape (B, Q, len(x)).
+- ``mean_induced(z, held)``: the mean induced inflow lambda_m used in the mass-flow parameter.
+- ``derivative(z, load, psi_b, mu, lam_f, held)``: d z / d psi from the blade normal loads
+  ``load`` = Lbar = L / (rho Omega^2 R^3) per unit span at the aerodynamic Gauss points, shape
+  (B, Q, G), integrated with the quadrature weights ``w``.
+
+Flow parameters (Peters & He 1995): total inflow lambda = lambda_f + lambda_m,
+V_T = sqrt(mu^2 + lambda^2), V = (mu^2 + lambda (lambda + lambda_m)) / V_T, skew
+chi = atan(mu / lambda) entering through X = tan(chi / 2) = mu / (V_T + lambda).
+V_T is regularized as sqrt(mu^2 + lambda^2 + 1e-12) so that a rotor starting from rest in hover
+(mu = lambda = 0) has finite derivatives.
+
+``held`` is the per-case uniform induced inflow (only the uniform model uses it).
+All methods are complex-safe (no abs/sign on the data), for complex-step derivatives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+__all__ = ["UniformInflow", "PittPetersInflow", "PetersHeInflow", "make_inflow", "flow_parameters"]
+
+_VT_EPS2 = 1e-12
+
+
+def _pp():
+    from . import pitt_peters
+
+    return pitt_peters
+
+
+def flow_parameters(mu, lam_f, lam_m):
+    """(lambda, V_T, V, X) from free-stream inflow, mean induced inflow and advance ratio."""
+    lam = lam_f + lam_m
+    vt = np.sqrt(mu * mu + lam * lam + _VT_EPS2)
+    v = (mu * mu + lam * (lam + lam_m)) / vt
+    x = mu / (vt + lam + 1e-12)
+    return lam, vt, v, x
+
+
+@dataclass(frozen=True)
+class UniformInflow:
+    """Uniform momentum inflow ("linear theory"): no states; lambda_i held at ``held``.
+
+    The induced inflow is a constant of a transient: set from momentum theory
+    lambda_i = C_T / (2 sqrt(mu^2 + lambda^2)) for the target thrust (or solved by trim for the
+    trimmed thrust). Perturbations in Floquet analysis therefore do not change it.
+    """
+
+    n_states: int = 0
+    labels: tuple[str, ...] = ()
+    name: str = "uniform"
+
+    def induced(self, z, psi_b, x, held):
+        return np.broadcast_to(np.asarray(held)[..., None, None] if np.ndim(held) else held,
+                               (z.shape[0], psi_b.shape[-1], x.size)) * np.ones(1, dtype=z.dtype)
+
+    def mean_induced(self, z, held):
+        return np.broadcast_to(held, (z.shape[0],)) * np.ones(1, dtype=z.dtype)
+
+    def derivative(self, z, load, psi_b, w, mu, lam_f, held):
+        return np.zeros((load.shape[0], 0), dtype=load.dtype)
+
+
+def _load_moments(load, psi_b, w, x):
+    """(1/pi) sum_q int Lbar {1, x sin psi_q, x cos psi_q} dx -> (C_T, C_s, C_c), each (B,)."""
+    lw = load * w
+    ct = lw.sum(axis=(1, 2)) / np.pi
+    lx = (lw * x).sum(axis=2)
+    return ct, (lx * np.sin(psi_b)).sum(axis=1) / np.pi, (lx * np.cos(psi_b)).sum(axis=1) / np.pi
+
+
+@dataclass(frozen=True)
+class PittPetersInflow:
+    """Pitt-Peters dynamic inflow, states (nu0, nus, nuc):
+    lambda_i = nu0 + x (nus sin psi + nuc cos psi);
+    [M] nu' + [V] [L(X)]^-1 nu = {C_T, C_s, C_c}, [V] = diag(V_T, V, V), lambda_m = nu0."""
+
+    n_states: int = 3
+    labels: tuple[str, ...] = ("nu0", "nus", "nuc")
+    name: str = "pitt-peters"
+    x_aero: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    minv: np.ndarray = field(default_factory=lambda: 1.0 / np.diag(_pp().apparent_mass()))
+
+    def induced(self, z, psi_b, x, held):
+        nu0, nus, nuc = z[:, 0], z[:, 1], z[:, 2]
+        lin = nus[:, None] * np.sin(psi_b) + nuc[:, None] * np.cos(psi_b)
+        return nu0[:, None, None] + lin[..., None] * x
+
+    def mean_induced(self, z, held):
+        return z[:, 0]
+
+    def derivative(self, z, load, psi_b, w, mu, lam_f, held):
+        _, vt, v, xs = flow_parameters(mu, lam_f, z[:, 0])
+        linv = _pp().inverse_influence(xs * np.ones_like(z[:, 0]))   # (B, 3, 3)
+        ln = np.einsum("bij,bj->bi", linv, z)
+        ct, cs, cc = _load_moments(load, psi_b, w, self.x_aero)
+        vmat = np.stack([vt * np.ones_like(z[:, 0]), v * np.ones_like(z[:, 0]),
+                         v * np.ones_like(z[:, 0])], axis=1)
+        return self.minv * (np.stack([ct, cs, cc], axis=1) - vmat * ln)
+
+
+@dataclass(frozen=True)
+class PetersHeInflow:
+    """Peters-He finite-state wake with M harmonics and S shape functions per harmonic.
+
+    States: cosine block alpha_j^r (r = 0..M), then sine block beta_j^r (r = 1..M), j = r + 1,
+    r + 3, ..., r + 2S - 1. lambda_i(x, psi_q) = sum phi_j^r(x) [alpha cos r psi_q +
+    beta sin r psi_q]. [K] alpha' + [V] [Lc(X)]^-1 alpha = tau^c / 2 (and sine with Ls), with
+    tau_n^0c = 1/(2 pi) sum_q int Lbar phi_n^0, tau_n^mc,ms = 1/pi sum_q int Lbar phi_n^m
+    {cos, sin}(m psi_q). [V] = V_T on the (r = 0, j = 1) state, V elsewhere. Mean induced
+    inflow lambda_m = sqrt(3) alpha_1^0 (the uniform component; explicit in the state).
+    """
+
+    harmonics: int
+    shape_functions: int
+    x_aero: np.ndarray
+    name: str = "peters-he"
+    n_states: int = 0
+    labels: tuple[str, ...] = ()
+    n_cos: int = 0
+    r_idx: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phi_a: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    kinv: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tau_scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    is_sine: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    inverse: object = None
+
+    @classmethod
+    def build(cls, harmonics: int, shape_functions: int, x_aero: np.ndarray) -> PetersHeInflow:
+        from . import peters_he
+
+        m, s = harmonics, shape_functions
+        idx = peters_he.state_indices(m, s)
+        r, is_sine = np.asarray(idx[0]), np.asarray(idx[2], dtype=bool)
+        phi = peters_he.shape_function_matrix(m, s, x_aero)      # (n_states, G)
+        kdiag = np.asarray(peters_he.apparent_mass(m, s))
+        scale = np.where(r == 0, 1.0 / (2.0 * np.pi), 1.0 / np.pi)
+        return cls(harmonics=m, shape_functions=s, x_aero=x_aero,
+                   n_states=peters_he.state_count(m, s),
+                   labels=tuple(peters_he.state_labels(m, s)), n_cos=(m + 1) * s,
+                   r_idx=r, phi_a=phi, kinv=1.0 / kdiag, tau_scale=scale, is_sine=is_sine,
+                   inverse=peters_he.InverseInfluence(m, s))
+
+    def _harmonics(self, psi_b):
+        rp = psi_b[..., None] * self.r_idx                       # (B, Q, n)
+        return np.where(self.is_sine, np.sin(rp), np.cos(rp))
+
+    def induced(self, z, psi_b, x, held):
+        from . import peters_he
+
+        phi = self.phi_a if x is self.x_aero else peters_he.shape_function_matrix(
+            self.harmonics, self.shape_functions, x)
+        return (z[:, None, :] * self._harmonics(psi_b)) @ phi
+
+    def mean_induced(self, z, held):
+        return np.sqrt(3.0) * z[:, 0]
+
+    def derivative(self, z, load, psi_b, w, mu, lam_f, held):
+        _, vt, v, xs = flow_parameters(mu, lam_f, np.sqrt(3.0) * z[:, 0])
+        proj = (load * w) @ self.phi_a.T                         # (B, Q, n)
+        tau = (proj * self._harmonics(psi_b)).sum(axis=1) * self.tau_scale
+        nc = self.n_cos
+        xb = xs * np.ones(z.shape[0], dtype=z.dtype)
+        lc, ls = self.inverse.apply(xb, z[:, :nc], z[:, nc:])
+        lz = np.concatenate([lc, ls], axis=1)
+        vv = (v * np.ones(z.shape[0], dtype=z.dtype))[:, None] * np.ones(self.n_states)
+        vv = vv.astype(np.result_type(vv, z))
+        vv[:, 0] = vt * np.ones(z.shape[0])
+        return self.kinv * (0.5 * tau - vv * lz)
+
+
+def make_inflow(model: str, harmonics: int, shape_functions: int, x_aero: np.ndarray):
+    """The inflow model object for ``wake.model``."""
+    if model == "uniform":
+        return UniformInflow()
+    if model == "pitt-peters":
+        return PittPetersInflow(x_aero=x_aero)
+    if model == "peters-he":
+        return PetersHeInflow.build(harmonics, shape_functions, x_aero)
+    raise ValueError(f"wake.model = {model!r} is not one of 'uniform', 'pitt-peters', 'peters-he'")
