@@ -448,8 +448,10 @@ def matrix_pencil(t: ArrayLike, y: ArrayLike, order: int) -> NDArray[np.complex1
     samples (pencil parameter ``L = n // 3``) is reduced by SVD truncation to the signal rank
     (``order`` for complex ``y``, ``2 order`` for real ``y``, whose modes are conjugate pairs),
     the poles are the eigenvalues of the shift-invariance relation of the retained singular
-    vectors (Hua & Sarkar 1990), and the amplitudes ``c_i`` follow by least squares.  Cost: one
-    SVD of a ``(2n/3) x (n/3)`` matrix.
+    vectors (Hua & Sarkar 1990), and the amplitudes ``c_i`` follow by least squares.  Modes are
+    ranked by their energy in the record, ``|c_i|**2 sum_k |z_i|**(2k)``, so at equal initial
+    amplitude the lighter damped mode ranks first.  Cost: one SVD of a ``(2n/3) x (n/3)``
+    matrix.
 
     Parameters
     ----------
@@ -461,13 +463,15 @@ def matrix_pencil(t: ArrayLike, y: ArrayLike, order: int) -> NDArray[np.complex1
     Returns
     -------
     ndarray of complex, shape (order,)
-        ``s = -sigma + i omega`` (1/[t] and rad/[t]), strongest first by ``|c_i|``; for real
+        ``s = -sigma + i omega`` (1/[t] and rad/[t]), strongest first; for real
         ``y`` the member of each conjugate pair with ``omega >= 0``.
     """
     t, y, dt = _validate_signal(t, y)
     n = t.size
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not (
-        1 <= order <= n // 6
+    if (
+        isinstance(order, bool)
+        or not isinstance(order, (int, np.integer))
+        or not (1 <= order <= n // 6)
     ):
         raise ValueError(f"order must be an integer in [1, n // 6 = {n // 6}], got {order!r}")
     is_complex = np.iscomplexobj(y)
@@ -479,8 +483,9 @@ def matrix_pencil(t: ArrayLike, y: ArrayLike, order: int) -> NDArray[np.complex1
     z = np.linalg.eigvals(np.linalg.lstsq(u[:-1], u[1:], rcond=None)[0])
     s = np.log(z.astype(complex)) / dt
     vandermonde = np.exp(np.outer(t - t[0], s))
-    amplitude = np.abs(np.linalg.lstsq(vandermonde, y, rcond=None)[0])
+    coef = np.linalg.lstsq(vandermonde, y, rcond=None)[0]
+    strength = np.abs(coef) * np.linalg.norm(vandermonde, axis=0)  # rms over the record
     if not is_complex:
         keep = s.imag >= -1e-12 * np.abs(s)
-        s, amplitude = s[keep], amplitude[keep]
-    return s[np.argsort(-amplitude, kind="stable")][:order]
+        s, strength = s[keep], strength[keep]
+    return s[np.argsort(-strength, kind="stable")][:order]

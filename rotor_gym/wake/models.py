@@ -71,6 +71,10 @@ class UniformInflow:
     def derivative(self, z, load, psi_b, w, mu, lam_f, held):
         return np.zeros((load.shape[0], 0), dtype=load.dtype)
 
+    def guess(self, lam_i: float) -> np.ndarray:
+        """Wake states of a uniform induced inflow lambda_i (none for this model)."""
+        return np.zeros(0)
+
 
 def _load_moments(load, psi_b, w, x):
     """(1/pi) sum_q int Lbar {1, x sin psi_q, x cos psi_q} dx -> (C_T, C_s, C_c), each (B,)."""
@@ -99,6 +103,10 @@ class PittPetersInflow:
 
     def mean_induced(self, z, held):
         return z[:, 0]
+
+    def guess(self, lam_i: float) -> np.ndarray:
+        """Wake states of a uniform induced inflow lambda_i: nu0 = lambda_i."""
+        return np.array([lam_i, 0.0, 0.0])
 
     def derivative(self, z, load, psi_b, w, mu, lam_f, held):
         _, vt, v, xs = flow_parameters(mu, lam_f, z[:, 0])
@@ -165,6 +173,12 @@ class PetersHeInflow:
 
     def mean_induced(self, z, held):
         return np.sqrt(3.0) * z[:, 0]
+
+    def guess(self, lam_i: float) -> np.ndarray:
+        """Wake states of a uniform induced inflow lambda_i: alpha_1^0 = lambda_i / sqrt(3)."""
+        out = np.zeros(self.n_states)
+        out[0] = lam_i / np.sqrt(3.0)
+        return out
 
     def derivative(self, z, load, psi_b, w, mu, lam_f, held):
         _, vt, v, xs = flow_parameters(mu, lam_f, np.sqrt(3.0) * z[:, 0])

@@ -1,0 +1,255 @@
+"""Floquet stability of the trimmed rotor: every structural and wake state perturbed.
+
+The transition matrix is computed about the periodic response with the controls held fixed,
+at the converged trim (never an intermediate Newton Jacobian), by complex-step
+differentiation of the integrator over one blade passage T/Q: G = P Phi(2 pi / Q), P the blade
+permutation, so that Phi(2 pi) = P^-Q G^Q and the exponents eta = Q ln(z) / (2 pi) of the
+multipliers z = eig(G) are per rad of azimuth (per rev, by Omega) with Im(eta) known modulo
+Q/rev, i.e. fixed-frame frequencies (Peters & Hohenemser 1971; Peters 1994). The 1/rev
+(here Q/rev) ambiguity is resolved from the harmonic content of the eigen-solution's multiblade
+coordinates over the period; modes are labelled by degree of freedom and multiblade kind from
+their multiblade content (a one-to-one assignment, scipy's linear_sum_assignment).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .config import Config
+from .integrate import as_system, propagate
+from .linearize import _CS_STEP
+from .mbc import mbc_kinds, mbc_matrix
+from .rotor import RotorSystem, rhs, structural_stiffness
+from .trim import TrimResult, blade_permutation, shooting_steps, trim
+
+__all__ = ["FloquetResult", "Mode", "floquet", "transition_matrix", "kind_names"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One Floquet mode: ``dof`` (flap1, lag1, torsion1, ..., or wake), multiblade ``kind``
+    (collective, regressive, progressive, differential, regressive2, progressive2, ... or
+    wake), ``real_part`` (per rev: decay rate with sign, negative is stable), fixed-frame
+    ``frequency`` (per rev, >= 0), ``damping_ratio`` = -real_part / |eta|, the exponent
+    ``exponent`` (complex, per rev) and the index of its multiplier."""
+
+    dof: str
+    kind: str
+    real_part: float
+    frequency: float
+    damping_ratio: float
+    exponent: complex
+    index: int
+
+    @property
+    def name(self) -> str:
+        return self.dof if self.kind == "wake" else f"{self.dof}-{self.kind}"
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """Floquet analysis of a trimmed rotor.
+
+    ``transition`` G over one blade passage (or Phi(2 pi) if steps_per_rev is not a multiple
+    of Q; ``period`` says which), ``multipliers`` eig(G), raw ``exponents`` ln(z)/period
+    (per rev), ``eigenvectors`` (columns), ``modes`` one per oscillatory pair or real root
+    (positive-frequency member), ``liouville_error`` = |det G / exp(int tr A) - 1|.
+    """
+
+    transition: np.ndarray
+    period: float
+    permuted: bool
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    eigenvectors: np.ndarray
+    modes: tuple[Mode, ...]
+    liouville_error: float
+    trim: TrimResult | None
+    system: RotorSystem
+
+    def mode(self, name: str) -> Mode:
+        """The mode called e.g. ``"lag1-regressive"``."""
+        for m in self.modes:
+            if m.name == name:
+                return m
+        raise KeyError(f"no mode {name!r}; modes are {', '.join(m.name for m in self.modes)}")
+
+    def table(self) -> list[dict]:
+        rpm = self.system.config.rotor.speed_rpm
+        rows = []
+        for m in self.modes:
+            row = {"mode": m.name, "dof": m.dof, "kind": m.kind, "real_part": m.real_part,
+                   "frequency": m.frequency, "damping_ratio": m.damping_ratio}
+            if rpm:
+                om = 2 * np.pi * rpm / 60
+                row["sigma_per_s"] = m.real_part * om
+                row["frequency_hz"] = m.frequency * rpm / 60
+            rows.append(row)
+        return rows
+
+
+def kind_names(blades: int) -> list[tuple[str, int, int]]:
+    """Labels of multiblade kinds: (name, harmonic n, whirl sign (+1 progressive, -1
+    regressive, 0 collective/differential))."""
+    out = [("collective", 0, 0)]
+    for kind, n in mbc_kinds(blades):
+        if kind == "cos":
+            suffix = "" if n == 1 else str(n)
+            out += [(f"regressive{suffix}", n, -1), (f"progressive{suffix}", n, +1)]
+        elif kind == "differential":
+            out.append(("differential", n, 0))
+    return out
+
+
+def transition_matrix(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray,
+                      record: bool = False):
+    """G = d(P x(T_p)) / d x(0) at (x0, u) by complex step (exact to round-off), and the
+    recorded complex trajectories (steps + 1, n, n) if ``record``."""
+    n = sysm.n_states
+    steps, permute = shooting_steps(sysm)
+    xs = np.tile(np.asarray(x0, dtype=complex), (n, 1))
+    xs[np.arange(n), np.arange(n)] += 1j * _CS_STEP
+    uu = np.tile(np.asarray(u, dtype=float), (n, 1))
+    traj = propagate(sysm, xs, uu, 0.0, steps, record=True)
+    end = blade_permutation(traj[-1], sysm) if permute else traj[-1]
+    g = (end.imag / _CS_STEP).T
+    if record:
+        return g, traj.imag / _CS_STEP, permute
+    return g
+
+
+def _trace_integral(sysm: RotorSystem, traj_real: np.ndarray, u: np.ndarray) -> float:
+    """int tr(A) dpsi over the period along the periodic orbit (composite Simpson/trapezoid
+    on the integrator grid), tr A by complex step with all n directions batched."""
+    n = sysm.n_states
+    h = sysm.lawson_step
+    npts = traj_real.shape[0]
+    x = np.repeat(traj_real.astype(complex), n, axis=0)
+    idx = np.tile(np.arange(n), npts)
+    x[np.arange(x.shape[0]), idx] += 1j * _CS_STEP
+    psi = np.repeat(h * np.arange(npts), n)
+    f = rhs(psi, x, np.tile(u, (x.shape[0], 1)), sysm)
+    tr = (f[np.arange(x.shape[0]), idx].imag / _CS_STEP).reshape(npts, n).sum(axis=1)
+    w = np.full(npts, h)
+    if (npts - 1) % 2 == 0:
+        w = h / 3 * np.where(np.arange(npts) % 2 == 1, 4.0, 2.0)
+        w[0] = w[-1] = h / 3
+    else:
+        w[0] = w[-1] = h / 2
+    return float(w @ tr)
+
+
+def floquet(case: Config | RotorSystem | TrimResult) -> FloquetResult:
+    """Floquet analysis of all structural and wake states about the trimmed periodic
+    response (a configuration is trimmed first with its ``trim.mode``)."""
+    tr = case if isinstance(case, TrimResult) else trim(as_system(case))
+    sysm = tr.system
+    x0, u = tr.state, tr.controls
+    g, traj_d, permute = transition_matrix(sysm, x0, u, record=True)
+    steps, _ = shooting_steps(sysm)
+    period = steps * sysm.lawson_step
+    z, vec = np.linalg.eig(g)
+    eta = np.log(z.astype(complex)) / period
+    # Liouville: det(G) = det(P) exp(int tr A); det(P) = 1 (even-sized cyclic block shift)
+    orbit = propagate(sysm, x0[None, :], u[None, :], 0.0, steps, record=True)[:, 0, :]
+    log_det_expected = _trace_integral(sysm, orbit, u)
+    sign, logdet = np.linalg.slogdet(g)
+    liouville = float(abs(sign * np.exp(logdet - log_det_expected) - 1.0))
+    modes = _identify(sysm, eta, vec, traj_d, period, permute)
+    return FloquetResult(transition=g, period=period, permuted=permute, multipliers=z,
+                         exponents=eta, eigenvectors=vec, modes=modes,
+                         liouville_error=liouville, trim=tr, system=sysm)
+
+
+def _identify(sysm, eta, vec, traj_d, period, permute) -> tuple[Mode, ...]:
+    """Label modes by degree of freedom and multiblade kind; resolve fixed-frame frequency."""
+    n, nb, q, nm = sysm.n_states, sysm.n_blade_states, sysm.n_blades, sysm.n_modes
+    steps = traj_d.shape[0] - 1
+    psi = sysm.lawson_step * np.arange(steps + 1)
+    # eigen-solutions along the period: x_v(psi) = Phi(psi) v
+    sol = np.einsum("tji,jk->tki", traj_d, vec)          # (t, mode, n); traj_d[t, j]: e_j response
+    blades = sol[..., :nb].reshape(steps + 1, n, q, 2, nm)[..., 0, :]   # displacements
+    weight = np.sqrt(np.maximum(np.diag(structural_stiffness(sysm)), 1e-12))
+    tmat = mbc_matrix(q, psi)                            # (t, Q, Q)
+    mb = np.einsum("tkq,tmqj->tmkj", tmat, blades) * weight       # (t, mode, Q, nm)
+    # ambiguity of Im(eta): modulo 2 pi / period; dominant harmonic of the periodic part
+    omega_p = 2 * np.pi / period
+    decay = np.exp(-np.outer(psi, eta))                  # (t, mode)
+    periodic = mb * decay[:, :, None, None]
+    spec = np.fft.fft(periodic[:-1], axis=0)             # harmonics k omega_p
+    power = (np.abs(spec) ** 2).sum(axis=(2, 3))         # (k, mode)
+    kh = np.fft.fftfreq(steps, d=1.0 / steps)
+    kbest = np.argmax(power, axis=0)
+    shift = kh[kbest] * omega_p
+    freq_full = eta.imag + shift
+    # multiblade content of each mode: its dominant harmonic (the fixed-frame mode shape)
+    mb0 = spec[kbest, np.arange(n)] / steps              # (mode, Q, nm)
+    wake_part = np.linalg.norm(vec[nb:], axis=0)
+    blade_part = np.linalg.norm(mb0.reshape(n, -1), axis=1)
+    vel = sol[0, :, :nb].reshape(n, q, 2, nm)[:, :, 1, :]
+    blade_part = np.sqrt(blade_part**2 + np.linalg.norm(vel.reshape(n, -1), axis=1) ** 2)
+    n_struct = 2 * q * nm
+    frac = blade_part / (blade_part + wake_part + 1e-300)
+    order = np.argsort(-frac)
+    struct = np.zeros(n, dtype=bool)
+    struct[order[:n_struct]] = True
+    kinds = kind_names(q)
+    mk = mbc_kinds(q)
+    row_of = {(k, h): i for i, (k, h) in enumerate(mk)}
+    # Slots (dof, kind). A complex member whose cyclic content is in q_c - i q_s has the
+    # rotating-frame frequency w_R = w + n (regressive: fixed-frame w_R - n), one in
+    # q_c + i q_s has w_R = w - n (progressive: w_R + n); only the member with w_R >= 0 of a
+    # conjugate pair can fill a slot, so each pair is reported once, under its usual name
+    # (the regressive lag mode of a soft in-plane rotor is regressive at 1 - w_lag).
+    cand = [i for i in range(n) if struct[i]]
+    slots = [(dof, kn) for dof in sysm.blade.labels for kn in kinds]
+    score = np.zeros((len(cand), len(slots)))
+    for a, i in enumerate(cand):
+        m = mb0[i]                                       # (Q, nm)
+        w = freq_full[i]
+        for b_, (dof, (kname, harm, whirl)) in enumerate(slots):
+            j = sysm.blade.labels.index(dof)
+            if whirl == 0:
+                key = ("collective", 0) if kname == "collective" else ("differential", harm)
+                val = 2.0 * abs(m[row_of[key], j]) ** 2
+                ok = w >= -1e-9
+            else:
+                qc, qs = m[row_of[("cos", harm)], j], m[row_of[("sin", harm)], j]
+                val = abs(qc + whirl * 1j * qs) ** 2 / 2.0
+                ok = (w - whirl * harm) >= -1e-9
+            score[a, b_] = val if ok else 0.0
+        score[a] /= np.abs(mb0[i]).__pow__(2).sum() + 1e-300
+    rows, cols = linear_sum_assignment(-score)
+    modes = []
+    for a, b_ in zip(rows, cols):
+        i = cand[a]
+        dof, (kname, _, _) = slots[b_]
+        modes.append(_mode(dof, kname, eta[i], abs(freq_full[i]), i))
+    for i in _one_per_pair([i for i in range(n) if not struct[i] and freq_full[i] >= -1e-9],
+                           eta, freq_full):
+        modes.append(_mode("wake", "wake", eta[i], freq_full[i], i))
+    modes.sort(key=lambda m: (m.dof == "wake", m.dof, m.frequency))
+    return tuple(modes)
+
+
+def _one_per_pair(idx, eta, freq):
+    out, used = [], set()
+    for i in sorted(idx, key=lambda k: (-freq[k], eta[k].real)):
+        if i in used:
+            continue
+        out.append(i)
+        used.add(i)
+        if abs(freq[i]) < 1e-9:     # real root: its conjugate is itself
+            continue
+    return out
+
+
+def _mode(dof, kind, eta, freq, index) -> Mode:
+    f = max(float(freq), 0.0)
+    mag = np.hypot(eta.real, f)
+    return Mode(dof=dof, kind=kind, real_part=float(eta.real), frequency=f,
+                damping_ratio=float(-eta.real / mag) if mag > 0 else 0.0,
+                exponent=complex(eta.real, f), index=int(index))

@@ -1,0 +1,126 @@
+"""Validation of the blade structure against independent computations (issue 2, tests 1-3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.polynomial import legendre as npleg
+from scipy.integrate import solve_ivp
+from scipy.linalg import eigh
+
+from rotor_gym import build_rotor, natural_frequencies, rhs_jacobian, simulate
+from rotor_gym.rotor import structural_operator
+
+from .conftest import case
+
+
+def rotating_beam_ritz(ei: float, lag: bool, n_basis: int = 14) -> np.ndarray:
+    """Independent rotating uniform cantilever: polynomial Ritz basis x^2 P_k(2x - 1).
+
+    K = EI int phi'' phi'' + int T phi' phi' (- int phi phi for lag), T = (1 - x^2) / 2,
+    M = int phi phi; returns the natural frequencies (per rev), ascending.
+    """
+    t, w = npleg.leggauss(60)
+    x, w = (t + 1) / 2, w / 2
+    vals, d1, d2 = [], [], []
+    for k in range(n_basis):
+        c = np.zeros(k + 1)
+        c[k] = 1.0
+        p = npleg.Legendre(c, domain=[0, 1]).convert(kind=np.polynomial.Polynomial)
+        poly = p * np.polynomial.Polynomial([0, 0, 1])
+        vals.append(poly(x))
+        d1.append(poly.deriv(1)(x))
+        d2.append(poly.deriv(2)(x))
+    f, f1, f2 = map(np.array, (vals, d1, d2))
+    tension = (1 - x**2) / 2
+    k = ei * (f2 * w) @ f2.T + (f1 * w * tension) @ f1.T
+    m = (f * w) @ f.T
+    if lag:
+        k = k - m
+    return np.sqrt(eigh(k, m, eigvals_only=True))
+
+
+def test_first_rotating_frequencies_equal_configured():
+    for overrides in ({}, {"blade__flap_modes": 4, "blade__lag_modes": 3,
+                           "blade__torsion_modes": 3, "blade__flap_frequency": 1.07,
+                           "blade__lag_frequency": 1.4, "blade__torsion_frequency": 3.0}):
+        cfg = case(**overrides)
+        nf = natural_frequencies(cfg).as_dict()
+        assert abs(nf["flap1"] - cfg.blade.flap_frequency) < 1e-8
+        assert abs(nf["lag1"] - cfg.blade.lag_frequency) < 1e-8
+        assert abs(nf["torsion1"] - cfg.blade.torsion_frequency) < 1e-8
+
+
+@pytest.mark.parametrize("flap_f, lag_f", [(1.15, 0.7), (1.4, 1.5)])
+def test_higher_frequencies_match_independent_rotating_beam(flap_f, lag_f):
+    cfg = case(blade__flap_modes=5, blade__lag_modes=5, blade__torsion_modes=0,
+               blade__flap_frequency=flap_f, blade__lag_frequency=lag_f,
+               numerics__gauss_points=32)
+    sysm = build_rotor(cfg)
+    nf = natural_frequencies(sysm).as_dict()
+    ref_f = rotating_beam_ritz(sysm.blade.k_flap, lag=False)
+    ref_l = rotating_beam_ritz(sysm.blade.k_lag, lag=True)
+    assert abs(nf["flap2"] / ref_f[1] - 1) < 0.01
+    assert abs(nf["flap3"] / ref_f[2] - 1) < 0.02
+    assert abs(nf["lag2"] / ref_l[1] - 1) < 0.01
+    assert abs(nf["lag3"] / ref_l[2] - 1) < 0.02
+    # and the first frequency of the exact beam is close to the calibrated one (Ritz bound)
+    assert ref_f[0] <= flap_f + 1e-9 and abs(ref_f[0] / flap_f - 1) < 1e-3
+
+
+def test_free_vibration_spectrum_matches_natural_frequencies():
+    cfg = case(rotor__lock_number=1e-9, flight__thrust_level=0.0,
+               numerics__steps_per_rev=96)
+    sysm = build_rotor(cfg)
+    nf = natural_frequencies(sysm)
+    x0 = sysm.zero_state(1)
+    # small initial displacement of every modal coordinate of blade 1
+    x0[0, :sysm.n_modes] = 1e-4 * np.arange(1, sysm.n_modes + 1)
+    revs = 80
+    hist = simulate(sysm, controls=[0, 0, 0, 0], x0=x0, revolutions=revs)
+    n = hist.psi.size - 1
+    window = np.hanning(n)
+    freqs = np.fft.rfftfreq(n, d=hist.psi[1] - hist.psi[0]) * 2 * np.pi
+    for j, label in enumerate(sysm.blade.labels):
+        spec = np.abs(np.fft.rfft(hist.x[:-1, 0, j] * window, 16 * n))
+        f16 = np.fft.rfftfreq(16 * n, d=hist.psi[1] - hist.psi[0]) * 2 * np.pi
+        peak = f16[np.argmax(spec)]
+        expected = nf.frequency[nf.labels.index(label)]
+        assert abs(peak / expected - 1) < 0.005, (label, peak, expected)
+    assert freqs.size > 0
+
+
+def test_linearized_structure_conserves_energy():
+    """Jacobi integral of the linearized rotating blade (aero off) over 20 revolutions."""
+    cfg = case(rotor__lock_number=1e-9, flight__thrust_level=0.0, rotor__precone=0.03)
+    sysm = build_rotor(cfg)
+    a0 = structural_operator(sysm)
+    n = sysm.n_modes
+    m = np.diag(sysm.blade.mass)
+    k = -m @ a0[n:, :n]
+    g = -m @ a0[n:, n:]
+    assert np.allclose(k, k.T, atol=1e-12)           # conservative stiffness
+    assert np.allclose(g, -g.T, atol=1e-12)          # gyroscopic (Coriolis) only
+
+    def energy(y):
+        q, qd = y[:n], y[n:]
+        return 0.5 * qd @ m @ qd + 0.5 * q @ k @ q
+
+    y0 = np.concatenate([1e-2 * np.ones(n), 1e-2 * np.linspace(-1, 1, n)])
+    sol = solve_ivp(lambda t, y: a0 @ y, (0, 40 * np.pi), y0, method="DOP853", rtol=1e-13,
+                    atol=1e-16, dense_output=False, t_eval=np.linspace(0, 40 * np.pi, 400))
+    e = np.array([energy(y) for y in sol.y.T])
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-8
+
+
+def test_rigid_flap_hover_eigenvalues():
+    gamma = 8.0
+    cfg = case(blade__model="rigid", blade__flap_modes=1, blade__lag_modes=0,
+               blade__torsion_modes=0, blade__flap_frequency=1.0, rotor__lock_number=gamma,
+               rotor__drag_coefficient=0.0, flight__thrust_level=0.0)
+    sysm = build_rotor(cfg)
+    a, _ = rhs_jacobian(sysm, 0.0, sysm.zero_state(1)[0], np.zeros(4))
+    ev = np.linalg.eigvals(a[:2, :2])
+    expected = -gamma / 16 + 1j * np.sqrt(1 - (gamma / 16) ** 2)
+    ev = ev[np.argmax(ev.imag)]
+    assert abs(ev - expected) < 1e-4
