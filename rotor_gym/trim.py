@@ -34,7 +34,7 @@ from .linearize import jacobian
 from .rotor import RotorSystem, hub_loads, momentum_inflow
 
 __all__ = ["TrimError", "TrimResult", "trim", "shooting_steps", "blade_permutation",
-           "initial_guess"]
+           "initial_guess", "mean_hub_loads"]
 
 
 class TrimError(RuntimeError):
@@ -104,16 +104,28 @@ def blade_permutation(x: np.ndarray, sysm: RotorSystem, shift: int = 1) -> np.nd
     return np.concatenate([rolled, x[..., nb:]], axis=-1)
 
 
-def _mean_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray, sysm: RotorSystem):
-    """Hub loads averaged over the recorded period (samples 0..N-1), batched: (B, 6)."""
+def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
+                   sysm: RotorSystem) -> np.ndarray:
+    """Hub loads averaged over a recorded period, batched.
+
+    traj (N + 1, B, n_states) from ``propagate(..., record=True)`` over a whole period (one
+    revolution, or one blade passage); psi (N + 1,) or (N + 1, B) the azimuths of the samples;
+    u (B, 4). Samples 0..N-1 are averaged (rectangle rule: exact for periodic band-limited
+    loads). Returns (B, 6) in the order CT, CH, CY, CQ, CMx, CMy (see rotor.HubLoads).
+    """
     n, bsz, ns = traj.shape
     n -= 1
     flat = traj[:-1].reshape(n * bsz, ns)
     uu = np.tile(u, (n, 1))
-    lam = np.asarray(sysm.uniform_inflow)
-    s = sysm.with_flight(uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), n)) \
-        if lam.ndim else sysm
-    hl = hub_loads(np.repeat(psi[:-1], bsz), flat, uu, s).as_array()
+    psi = np.asarray(psi, dtype=float)
+    psi_flat = np.repeat(psi[:-1], bsz) if psi.ndim == 1 else psi[:-1].reshape(n * bsz)
+    mu, lam = np.asarray(sysm.advance_ratio), np.asarray(sysm.uniform_inflow)
+    s = sysm
+    if mu.ndim or lam.ndim:
+        s = sysm.with_flight(
+            advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), n) if mu.ndim else None,
+            uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), n) if lam.ndim else None)
+    hl = hub_loads(psi_flat, flat, uu, s).as_array()
     return hl.reshape(n, bsz, 6).mean(axis=0)
 
 
@@ -192,7 +204,7 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
         end = blade_permutation(traj[-1], s) if permute else traj[-1]
         parts = [end - xs]
         if n_ctrl or uniform:
-            loads = _mean_loads(traj, psi, u, s)
+            loads = mean_hub_loads(traj, psi, u, s)
             ct, ch = loads[:, 0], loads[:, 1]
             if n_ctrl:
                 a_s = u[:, 3]
