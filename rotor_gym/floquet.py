@@ -70,6 +70,13 @@ class FloquetResult:
     trim: TrimResult | None
     system: RotorSystem
 
+    def monodromy(self) -> np.ndarray:
+        """Phi(2 pi), the transition matrix over one revolution: G^Q when the blade
+        permutation was used (Phi(2 pi) = (P Phi(2 pi / Q))^Q for identical blades)."""
+        if not self.permuted:
+            return self.transition
+        return np.linalg.matrix_power(self.transition, self.system.n_blades)
+
     def mode(self, name: str) -> Mode:
         """The mode called e.g. ``"lag1-regressive"``."""
         for m in self.modes:
