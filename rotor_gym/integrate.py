@@ -28,52 +28,52 @@ def as_system(case: Config | RotorSystem) -> RotorSystem:
     return case if isinstance(case, RotorSystem) else build_rotor(case)
 
 
-def _apply_blades(mat: np.ndarray, x: np.ndarray, sysm: RotorSystem) -> np.ndarray:
-    """Apply a per-blade (2n x 2n) matrix to the blade part of x; wake part unchanged."""
+def _apply(mat_blade: np.ndarray, mat_wake: np.ndarray, x: np.ndarray,
+           sysm: RotorSystem) -> np.ndarray:
+    """Apply blockdiag(mat_blade per blade, mat_wake) to states x (B, n)."""
     bsz, nb = x.shape[0], sysm.n_blade_states
-    blades = x[:, :nb].reshape(bsz, sysm.n_blades, 2 * sysm.n_modes) @ mat.T
-    return np.concatenate([blades.reshape(bsz, nb), x[:, nb:]], axis=1)
+    out = np.empty(x.shape, dtype=np.result_type(x, mat_blade))
+    out[:, :nb].reshape(bsz, sysm.n_blades, -1)[...] = \
+        x[:, :nb].reshape(bsz, sysm.n_blades, -1) @ mat_blade.T
+    if nb < x.shape[1]:
+        if mat_wake.ndim == 2:
+            out[:, nb:] = x[:, nb:] @ mat_wake.T
+        else:
+            out[:, nb:] = (mat_wake @ x[:, nb:, None])[..., 0]
+    return out
 
 
-def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, h: float | None = None,
-         method: str | None = None) -> np.ndarray:
-    """One integrator step of size h (default 2 pi / steps_per_rev) from azimuth psi."""
+def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, method: str | None = None
+         ) -> np.ndarray:
+    """One integrator step of size h = 2 pi / steps_per_rev from azimuth psi.
+
+    ``lawson-rk4``: with the integrating factor A (:class:`rotor.IntegratingFactor`) and
+    E = exp(A h / 2), N(psi, y) = rhs(psi, y) - A y,
+    k1 = N(psi, y), k2 = N(psi + h/2, E (y + h/2 k1)), k3 = N(psi + h/2, E y + h/2 k2),
+    k4 = N(psi + h, E^2 y + h E k3), y+ = E^2 y + h/6 (E^2 k1 + 2 E (k2 + k3) + k4).
+    """
     method = method or sysm.config.numerics.integrator
-    if method == "rk4" or (h is not None and h != sysm.lawson_step):
-        h = sysm.lawson_step if h is None else h
+    h = sysm.lawson_step
+    if method == "rk4":
         k1 = rhs(psi, x, u, sysm)
         k2 = rhs(psi + h / 2, x + h / 2 * k1, u, sysm)
         k3 = rhs(psi + h / 2, x + h / 2 * k2, u, sysm)
         k4 = rhs(psi + h, x + h * k3, u, sysm)
         return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    h = sysm.lawson_step
-    E = sysm.lawson_half
-    A = _structural_rate(sysm)
+    f = sysm.ifactor
+    ab, aw, eb, ew = f.a_blade, f.a_wake, f.e_blade, f.e_wake
 
     def nonlinear(p, y):
-        return rhs(p, y, u, sysm) - _apply_blades(A, y, sysm)
+        return rhs(p, y, u, sysm) - _apply(ab, aw, y, sysm)
 
     k1 = nonlinear(psi, x)
-    ex = _apply_blades(E, x, sysm)
-    k2 = nonlinear(psi + h / 2, _apply_blades(E, x + h / 2 * k1, sysm))
+    ex = _apply(eb, ew, x, sysm)
+    k2 = nonlinear(psi + h / 2, _apply(eb, ew, x + h / 2 * k1, sysm))
     k3 = nonlinear(psi + h / 2, ex + h / 2 * k2)
-    e2x = _apply_blades(E, ex, sysm)
-    k4 = nonlinear(psi + h, e2x + h * _apply_blades(E, k3, sysm))
-    inner = _apply_blades(E, _apply_blades(E, k1, sysm) + 2 * (k2 + k3), sysm)
+    e2x = _apply(eb, ew, ex, sysm)
+    k4 = nonlinear(psi + h, e2x + h * _apply(eb, ew, k3, sysm))
+    inner = _apply(eb, ew, _apply(eb, ew, k1, sysm) + 2 * (k2 + k3), sysm)
     return e2x + h / 6 * (inner + k4)
-
-
-_A_CACHE: dict[int, np.ndarray] = {}
-
-
-def _structural_rate(sysm: RotorSystem) -> np.ndarray:
-    from .rotor import structural_operator
-    key = id(sysm.lawson_half)
-    if key not in _A_CACHE:
-        if len(_A_CACHE) > 64:
-            _A_CACHE.clear()
-        _A_CACHE[key] = structural_operator(sysm)
-    return _A_CACHE[key]
 
 
 def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_steps: int = 1,
@@ -86,6 +86,8 @@ def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_step
     """
     h = sysm.lawson_step
     x = np.asarray(x0)
+    if x.ndim != 2 or x.shape[1] != sysm.n_states:
+        raise ValueError(f"x0 must have shape (B, {sysm.n_states}), got {x.shape}")
     out = [x] if record else None
     psi = np.asarray(psi0, dtype=float)
     for i in range(n_steps):

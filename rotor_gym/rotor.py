@@ -37,7 +37,7 @@ from .config import Config
 from .quadrature import running_integral_matrix
 from .wake.models import make_inflow
 
-__all__ = ["RotorSystem", "build_rotor", "rhs", "evaluate", "hub_loads", "HubLoads",
+__all__ = ["RotorSystem", "IntegratingFactor", "build_rotor", "rhs", "evaluate", "hub_loads", "HubLoads",
            "momentum_inflow", "CONTROL_NAMES", "LOAD_NAMES"]
 
 CONTROL_NAMES = ("collective", "lateral_cyclic", "longitudinal_cyclic", "shaft_tilt")
@@ -57,6 +57,20 @@ def momentum_inflow(ct: float, mu: float, alpha_s: float) -> float:
     lo, hi = lam_f + 1e-12 * np.sign(ct), lam_f + np.sign(ct) * (abs(ct) ** 0.5 + 1.0)
     lam = brentq(f, min(lo, hi), max(lo, hi), xtol=1e-15, rtol=1e-14, maxiter=200)
     return float(lam - lam_f)
+
+
+@dataclass(frozen=True)
+class IntegratingFactor:
+    """Linear operator A = blockdiag(A0 per blade, A_wake) split off by the integrator, and
+    E = exp(A h / 2). A0: one blade's structure (aerodynamics off, zero pitch, zero state);
+    A_wake: the wake's own decay operator at the reference flow (shape (n_w, n_w), or
+    (B, n_w, n_w) for a batch of advance ratios)."""
+
+    a_blade: np.ndarray
+    e_blade: np.ndarray
+    a_wake: np.ndarray
+    e_wake: np.ndarray
+    step: float
 
 
 @dataclass(frozen=True)
@@ -80,8 +94,7 @@ class RotorSystem:
     advance_ratio: Any
     uniform_inflow: Any
     # precomputed matrices
-    Sq: np.ndarray
-    Sd: np.ndarray
+    S: np.ndarray
     P: np.ndarray
     run_s: np.ndarray
     ws: np.ndarray
@@ -91,15 +104,24 @@ class RotorSystem:
     k_aero: float
     load_to_wake: float
     load_coef: float
-    lawson_half: np.ndarray
-    lawson_step: float
+    shared_points: bool
+    shared_angles: bool
+    ifactor: IntegratingFactor | None = None
+
+    @property
+    def lawson_step(self) -> float:
+        """Integrator step h = 2 pi / numerics.steps_per_rev (rad of azimuth)."""
+        return 2.0 * np.pi / self.config.numerics.steps_per_rev
 
     def with_flight(self, advance_ratio: Any = None, uniform_inflow: Any = None) -> RotorSystem:
         """A copy with another advance ratio and/or held uniform inflow (floats or (B,))."""
-        return dataclasses.replace(
+        out = dataclasses.replace(
             self,
             advance_ratio=self.advance_ratio if advance_ratio is None else advance_ratio,
             uniform_inflow=self.uniform_inflow if uniform_inflow is None else uniform_inflow)
+        if advance_ratio is not None and self.wake.n_states:
+            out = dataclasses.replace(out, ifactor=_integrating_factor(out))
+        return out
 
     @property
     def controls(self) -> np.ndarray:
@@ -130,19 +152,31 @@ def _assemble(groups: list[tuple[str, np.ndarray]]) -> tuple[np.ndarray, dict]:
 def build_rotor(cfg: Config) -> RotorSystem:
     """Build the rotor system (blade shapes, stiffnesses, wake model, matrices) of a case."""
     b = build_blade(cfg)
-    rc, nf, nl, nt = cfg.rotor, b.n_flap, b.n_lag, b.n_torsion
+    rc, nf, nl = cfg.rotor, b.n_flap, b.n_lag
     n = b.n_modes
-    of, ol, ot = 0, nf, nf + nl
+    of, ol, ot = 0, nf, nf + b.n_lag
     F, L, T = (lambda s: _block(n, of, s)), (lambda s: _block(n, ol, s)), (lambda s: _block(n, ot, s))
-    # fields from q: at structural points, bending stations, torsion stations, aero points
-    Sq, sl_q = _assemble([
-        ("w_s", F(b.W_s)), ("wp_s", F(b.Wp_s)), ("v_s", L(b.V_s)), ("vp_s", L(b.Vp_s)),
-        ("phi_s", T(b.T_s)), ("kw", F(b.W_curv)), ("kv", L(b.V_curv)), ("phi_b", T(b.T_b)),
-        ("phip", T(b.T_stiff)), ("w_a", F(b.W_a)), ("wp_a", F(b.Wp_a)), ("v_a", L(b.V_a)),
-        ("vp_a", L(b.Vp_a)), ("phi_a", T(b.T_a))])
-    Sd, sl_d = _assemble([
-        ("wd_s", F(b.W_s)), ("vd_s", L(b.V_s)), ("wpd_s", F(b.Wp_s)), ("vpd_s", L(b.Vp_s)),
-        ("wd_a", F(b.W_a)), ("vd_a", L(b.V_a))])
+    Z = lambda s: np.zeros((n, s.shape[1]))  # noqa: E731
+    rigid = b.model == "rigid"
+    shared = (not rigid) and b.quad_a.a == b.quad_s.a
+    shared_angles = shared and cfg.blade.coupling == 1.0
+    # Fields from one blade's state (q, dq/dpsi), one matmul: (B, Q, 2n) @ S.
+    qgroups = [("w_s", F(b.W_s)), ("wp_s", F(b.Wp_s)), ("v_s", L(b.V_s)), ("vp_s", L(b.Vp_s)),
+               ("phi_s", T(b.T_s)), ("kw", F(b.W_curv)), ("kv", L(b.V_curv)),
+               ("phi_b", T(b.T_b)), ("phip", T(b.T_stiff))]
+    dgroups = [("wd_s", F(b.W_s)), ("vd_s", L(b.V_s)), ("wpd_s", F(b.Wp_s)),
+               ("vpd_s", L(b.Vp_s))]
+    if not shared:
+        qgroups += [("w_a", F(b.W_a)), ("wp_a", F(b.Wp_a)), ("v_a", L(b.V_a)),
+                    ("vp_a", L(b.Vp_a)), ("phi_a", T(b.T_a))]
+        dgroups += [("wd_a", F(b.W_a)), ("vd_a", L(b.V_a))]
+    groups = [(k, np.vstack([m, Z(m)])) for k, m in qgroups] + \
+             [(k, np.vstack([Z(m), m])) for k, m in dgroups]
+    S, sl = _assemble(groups)
+    if shared:
+        for a, s_ in (("w_a", "w_s"), ("wp_a", "wp_s"), ("v_a", "v_s"), ("vp_a", "vp_s"),
+                      ("phi_a", "phi_s"), ("wd_a", "wd_s"), ("vd_a", "vd_s")):
+            sl[a] = sl[s_]
     ws, wa = b.quad_s.w, b.quad_a.w
     # generalized-force projection: force fields -> modal forces (one matmul)
     P, sl_f = _assemble([
@@ -151,7 +185,7 @@ def build_rotor(cfg: Config) -> RotorSystem:
         ("m_w", F(b.W_curv * b.b_w)), ("m_v", L(b.V_curv * b.b_w)), ("m_phi", T(b.T_b * b.b_w)),
         ("gj", T(b.T_stiff * b.t_w)),
         ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa)), ("Ma", T(b.T_a * wa))])
-    sl = {"q": sl_q, "d": sl_d, "f": sl_f}
+    sl["f"] = sl_f
     x_a = b.quad_a.x
     wake = make_inflow(cfg.wake.model, cfg.wake.harmonics, cfg.wake.shape_functions, x_a)
     Q = rc.blades
@@ -167,21 +201,56 @@ def build_rotor(cfg: Config) -> RotorSystem:
         config=cfg, blade=b, wake=wake, n_blades=Q, n_modes=n, n_blade_states=nbs,
         n_states=nbs + wake.n_states, blade_psi=2.0 * np.pi * np.arange(Q) / Q,
         state_labels=tuple(labels), advance_ratio=cfg.flight.advance_ratio,
-        uniform_inflow=lam_i, Sq=Sq, Sd=Sd, P=np.ascontiguousarray(P.T),
-        run_s=running_integral_matrix(b.quad_s, b.quad_s.x), ws=ws, sl=sl,
-        damping=np.zeros(n), minv=1.0 / b.mass,
+        uniform_inflow=lam_i, S=S, P=np.ascontiguousarray(P.T),
+        run_s=np.ascontiguousarray(running_integral_matrix(b.quad_s, b.quad_s.x).T), ws=ws,
+        sl=sl, damping=np.zeros(n), minv=1.0 / b.mass,
         k_aero=rc.lock_number / (6.0 * rc.lift_slope),
         load_to_wake=3.0 * rc.lift_slope * chord / rc.lock_number,
         load_coef=3.0 * rc.lift_slope * chord / (np.pi * rc.lock_number),
-        lawson_half=np.eye(2 * n), lawson_step=0.0)
+        shared_points=shared, shared_angles=shared_angles)
     # structural damping: 2 zeta omega_i m_i on each mode, omega_i from the diagonal stiffness
     kdiag = np.diag(structural_stiffness(sysm))
     damping = 2.0 * cfg.blade.structural_damping * np.sqrt(np.maximum(kdiag, 0.0) * b.mass)
     sysm = dataclasses.replace(sysm, damping=damping)
-    # Lawson propagator of the linear structural operator (aerodynamics off, zero pitch)
-    h = 2.0 * np.pi / cfg.numerics.steps_per_rev
+    return dataclasses.replace(sysm, ifactor=_integrating_factor(sysm))
+
+
+_WAKE_IF_CACHE: dict = {}
+
+
+def _wake_factor(sysm: RotorSystem, mu: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(A_wake, exp(A_wake h / 2)) at advance ratio mu, reference inflow from momentum theory
+    at the configured thrust and shaft tilt (cached)."""
+    cfg = sysm.config
+    key = (id(sysm.wake), float(mu), h, cfg.flight.thrust_level, cfg.flight.shaft_tilt,
+           cfg.rotor.solidity)
+    hit = _WAKE_IF_CACHE.get(key)
+    if hit is not None and hit[0] is sysm.wake:
+        return hit[1], hit[2]
+    lam_f = mu * np.tan(cfg.flight.shaft_tilt)
+    lam_m = momentum_inflow(cfg.rotor.solidity * cfg.flight.thrust_level, mu,
+                            cfg.flight.shaft_tilt)
+    a = sysm.wake.decay_operator(mu, lam_f, lam_m)
+    e = expm(a * h / 2.0)
+    if len(_WAKE_IF_CACHE) > 4096:
+        _WAKE_IF_CACHE.clear()
+    _WAKE_IF_CACHE[key] = (sysm.wake, a, e)
+    return a, e
+
+
+def _integrating_factor(sysm: RotorSystem) -> IntegratingFactor:
+    h = sysm.lawson_step
     a0 = structural_operator(sysm)
-    return dataclasses.replace(sysm, lawson_half=expm(a0 * h / 2.0), lawson_step=h)
+    mu = np.asarray(sysm.advance_ratio, dtype=float)
+    if sysm.wake.n_states == 0:
+        aw = ew = np.zeros((0, 0))
+    elif mu.ndim == 0:
+        aw, ew = _wake_factor(sysm, float(mu), h)
+    else:
+        pairs = [_wake_factor(sysm, float(m), h) for m in mu]
+        aw, ew = np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
+    return IntegratingFactor(a_blade=a0, e_blade=expm(a0 * h / 2.0), a_wake=aw, e_wake=ew,
+                             step=h)
 
 
 def structural_stiffness(sysm: RotorSystem) -> np.ndarray:
@@ -200,55 +269,64 @@ def _structural_jacobian(sysm: RotorSystem) -> np.ndarray:
     """Complex-step Jacobian of one blade's structural dynamics about the zero state."""
     n = sysm.n_modes
     h = 1e-30
-    x = np.zeros((2 * n, 2 * n), dtype=complex)
-    x[np.arange(2 * n), np.arange(2 * n)] = 1j * h
-    q, qd = x[:, None, :n], x[:, None, n:]
+    xb = np.zeros((2 * n, 1, 2 * n), dtype=complex)
+    xb[np.arange(2 * n), 0, np.arange(2 * n)] = 1j * h
     zeros = np.zeros((2 * n, 4))
-    qdd = _blade_accel(np.zeros((2 * n, 1)), q, qd, zeros, sysm, aero=False)[0]
-    out = np.concatenate([qd[:, 0, :], qdd[:, 0, :]], axis=1)
+    qdd = _blade_accel(np.zeros((2 * n, 1)), xb, zeros, sysm, aero=False)[0]
+    out = np.concatenate([xb[:, 0, n:], qdd[:, 0, :]], axis=1)
     return (out.imag / h).T
 
 
-def _blade_accel(psi_b, q, qd, u, sysm: RotorSystem, aero: bool = True, z=None,
-                 want_loads: bool = False):
+def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
+                 want_loads: bool = False, table=None):
     """Modal accelerations of every blade, the wake loading, and optionally section loads.
 
-    psi_b (B, Q) blade azimuths; q, qd (B, Q, n); u (B, 4).
+    psi_b (B, Q) blade azimuths; xb (B, Q, 2n) blade states (q, dq/dpsi); u (B, 4).
     """
     cfg, b, sl = sysm.config, sysm.blade, sysm.sl
     rc = cfg.rotor
-    bp = rc.precone
-    cb, sb = np.cos(bp), np.sin(bp)
-    fq = q @ sysm.Sq
-    fd = qd @ sysm.Sd
-    g = lambda name: fq[..., sl["q"][name]]  # noqa: E731
-    d = lambda name: fd[..., sl["d"][name]]  # noqa: E731
-    th0, th1c, th1s = u[:, 0:1], u[:, 1:2], u[:, 2:3]
+    cb, sb = np.cos(rc.precone), np.sin(rc.precone)
+    f = xb @ sysm.S
+    g = lambda name: f[..., sl[name]]  # noqa: E731
     cpsi, spsi = np.cos(psi_b), np.sin(psi_b)
-    th_ctrl = th0 + th1c * cpsi + th1s * spsi                      # (B, Q)
-    th_ddot = -(th1c * cpsi + th1s * spsi)
+    cyc = u[:, 1:2] * cpsi + u[:, 2:3] * spsi
+    th_ctrl = u[:, 0:1] + cyc                                        # (B, Q)
     xs = b.quad_s.x
     # --- inertia in the rotating, preconed frame (absolute acceleration of the elastic axis)
-    w_s, v_s, vd_s, wd_s = g("w_s"), g("v_s"), d("vd_s"), d("wd_s")
-    integrand = g("vp_s") * d("vpd_s") + g("wp_s") * d("wpd_s")
-    u_dot = -(integrand @ sysm.run_s.T)                              # foreshortening rate
-    tail_vd = (vd_s * sysm.ws).sum(axis=-1, keepdims=True) - vd_s @ sysm.run_s.T
-    axial = -b.tension - 2.0 * cb * tail_vd                          # int_x^1 a_1 (2nd order)
-    f_v = -2.0 * cb * u_dot + 2.0 * sb * wd_s + v_s
-    f_w = -2.0 * sb * vd_s + sb * sb * w_s - cb * sb * xs
-    th_tot_s = th_ctrl[..., None] + rc.twist * xs + g("phi_s")
-    f_phi = -b.km2 * (th_ddot[..., None] + cb * cb * np.sin(th_tot_s) * np.cos(th_tot_s))
-    # --- bending with principal axes turned by R theta_control + theta_tw x + phi
-    th_b = cfg.blade.coupling * th_ctrl[..., None] + rc.twist * b.b_x + g("phi_b")
-    c, s = np.cos(th_b), np.sin(th_b)
+    w_s, v_s, vd_s, wd_s, phi_s = g("w_s"), g("v_s"), g("vd_s"), g("wd_s"), g("phi_s")
+    integrand = g("vp_s") * g("vpd_s") + g("wp_s") * g("wpd_s")
+    u_dot = -(integrand @ sysm.run_s)                                # foreshortening rate
+    tail_vd = (vd_s @ sysm.ws)[..., None] - vd_s @ sysm.run_s       # int_x^1 dv/dpsi
+    axial = -b.tension - (2.0 * cb) * tail_vd                        # int_x^1 a_1 (2nd order)
+    f_v = v_s - (2.0 * cb) * u_dot
+    if sb != 0.0:
+        f_v = f_v + (2.0 * sb) * wd_s
+        f_w = (sb * sb) * w_s - (2.0 * sb) * vd_s - (cb * sb) * xs
+    else:
+        f_w = np.zeros_like(w_s)
+    # section angles: pitch theta_tot = theta_control + theta_tw x + phi; bending principal
+    # axes at R theta_control + theta_tw x + phi
+    th_tot = th_ctrl[..., None] + rc.twist * xs + phi_s
+    if sysm.shared_angles:
+        c, s = np.cos(th_tot), np.sin(th_tot)
+        s2 = 2.0 * s * c
+        c2 = c * c - s * s
+        s2_s = s2
+    else:
+        s2_s = np.sin(2.0 * th_tot)
+        th_b = cfg.blade.coupling * th_ctrl[..., None] + rc.twist * b.b_x + g("phi_b")
+        c, s = np.cos(th_b), np.sin(th_b)
+    # torsional inertia with the propeller moment (k_m^2 [theta'' + cos^2 beta_p sin cos])
+    f_phi = (-b.km2) * (-cyc[..., None] + (0.5 * cb * cb) * s2_s)
     kw, kv = g("kw"), g("kv")
-    kap_n = -kv * s + kw * c          # flapwise curvature (about the chord line), EI_flap
+    kap_n = kw * c - kv * s           # flapwise curvature (about the chord line), EI_flap
     kap_c = kv * c + kw * s           # chordwise curvature, EI_lag
     ef, el = b.k_flap, b.k_lag
-    m_w = -(ef * kap_n * c + el * kap_c * s)
-    m_v = -(-ef * kap_n * s + el * kap_c * c)
-    m_phi = -(el - ef) * kap_n * kap_c
-    gj = -b.k_torsion * g("phip")
+    en, ec = ef * kap_n, el * kap_c
+    m_w = -(en * c + ec * s)
+    m_v = en * s - ec * c
+    m_phi = (ef - el) * kap_n * kap_c
+    gj = (-b.k_torsion) * g("phip")
     fields = [f_w, f_v, f_phi, axial * g("wp_s"), axial * g("vp_s"), m_w, m_v, m_phi, gj]
     loads = None
     load_wake = None
@@ -257,48 +335,57 @@ def _blade_accel(psi_b, q, qd, u, sysm: RotorSystem, aero: bool = True, z=None,
         mu = np.asarray(sysm.advance_ratio)
         mu_b = mu[:, None, None] if mu.ndim else mu
         lam_f = mu * np.tan(u[:, 3])
-        lam_i = sysm.wake.induced(z, psi_b, x_a, sysm.uniform_inflow)
-        lam = lam_f[:, None, None] + lam_i
+        lam = lam_f[:, None, None] + sysm.wake.induced(z, psi_b, x_a, sysm.uniform_inflow,
+                                                      table)
         ca, sa = cpsi[..., None], spsi[..., None]
         w_a, v_a, wp_a, vp_a = g("w_a"), g("v_a"), g("wp_a"), g("vp_a")
-        u_r = mu_b * cb * ca - lam * sb + v_a * cb                   # radial flow on the blade
-        ut = x_a * cb + d("vd_a") - w_a * sb + mu_b * sa + vp_a * u_r
-        up = d("wd_a") + v_a * sb + mu_b * sb * ca + cb * lam + wp_a * u_r
-        th_a = th_ctrl[..., None] + rc.twist * x_a + g("phi_a")
-        u2 = ut * ut + up * up
+        mu_c = mu_b * ca
+        u_r = cb * (mu_c + v_a)                                      # radial flow on the blade
+        if sb != 0.0:
+            u_r = u_r - sb * lam
+        ut = (cb * x_a + mu_b * sa) + g("vd_a") + vp_a * u_r
+        up = g("wd_a") + cb * lam + wp_a * u_r
+        if sb != 0.0:
+            ut = ut - sb * w_a
+            up = up + sb * (v_a + mu_c)
+        if not sysm.shared_angles:
+            th_a = th_ctrl[..., None] + rc.twist * x_a + g("phi_a")
+            s2, c2 = np.sin(2.0 * th_a), np.cos(2.0 * th_a)
+        ut2, up2 = ut * ut, up * up
+        u2 = ut2 + up2
         speed = np.sqrt(u2) if rc.reverse_flow else ut
         # C_l U^2 = (a / 2) sin(2 alpha) U^2, alpha = theta - atan2(U_P, U_T), no small angles
-        clu2 = 0.5 * rc.lift_slope * (np.sin(2 * th_a) * (ut * ut - up * up)
-                                      - 2.0 * np.cos(2 * th_a) * ut * up)
-        cl = clu2 / u2
-        k = sysm.k_aero
+        cl = (0.5 * rc.lift_slope) * (s2 * (ut2 - up2) - 2.0 * c2 * ut * up) / u2
+        ks = sysm.k_aero * speed
         cd = rc.drag_coefficient
-        f2 = -k * speed * (cl * up + cd * ut)      # in-plane, toward the leading edge
-        f3 = k * speed * (cl * ut - cd * up)       # normal to the blade, up
-        ma = k * rc.chord * rc.moment_coefficient * u2
+        f2 = -ks * (cl * up + cd * ut)      # in-plane, toward the leading edge
+        f3 = ks * (cl * ut - cd * up)       # normal to the blade, up
+        if rc.moment_coefficient != 0.0:
+            ma = (sysm.k_aero * rc.chord * rc.moment_coefficient) * u2
+        else:
+            ma = np.zeros_like(f3)
         fields += [f3, f2, ma]
-        load_wake = sysm.load_to_wake * cb * f3
+        load_wake = (sysm.load_to_wake * cb) * f3
         if want_loads:
             loads = {"f2": f2, "f3": f3, "vp_a": vp_a, "wp_a": wp_a, "v_a": v_a, "w_a": w_a,
                      "u_dot": u_dot, "v_s": v_s, "w_s": w_s, "vd_s": vd_s, "wd_s": wd_s,
-                     "lam": lam, "ut": ut, "up": up, "alpha": th_a - np.arctan2(up.real, ut.real)}
+                     "lam": lam + 0 * ut, "ut": ut, "up": up,
+                     "alpha": (th_tot if sysm.shared_angles else th_a)
+                     - np.arctan2(up.real, ut.real)}
     else:
-        zero = np.zeros(q.shape[:-1] + (b.quad_a.x.size,))
+        zero = np.zeros(xb.shape[:-1] + (b.quad_a.x.size,))
         fields += [zero, zero, zero]
-    force = np.concatenate(fields, axis=-1) @ sysm.P - sysm.damping * qd
+    force = np.concatenate(fields, axis=-1) @ sysm.P
+    qd = xb[..., sysm.n_modes:]
+    if sysm.config.blade.structural_damping:
+        force = force - sysm.damping * qd
     qdd = force * sysm.minv
     return qdd, load_wake, loads
 
 
-def _split(x: np.ndarray, sysm: RotorSystem):
-    bsz = x.shape[0]
-    xb = x[:, :sysm.n_blade_states].reshape(bsz, sysm.n_blades, 2, sysm.n_modes)
-    return xb[:, :, 0, :], xb[:, :, 1, :], x[:, sysm.n_blade_states:]
-
-
 def _blade_azimuths(psi, sysm: RotorSystem) -> np.ndarray:
     psi = np.asarray(psi, dtype=float)
-    return (psi[:, None] if psi.ndim else psi) + sysm.blade_psi[None, :]
+    return (psi[:, None] if psi.ndim else psi) + sysm.blade_psi
 
 
 def rhs(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> np.ndarray:
@@ -315,22 +402,32 @@ def rhs(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> np.ndarray:
     -------
     dx/dpsi, shape (B, n_states).
     """
-    q, qd, z = _split(x, sysm)
+    bsz, n = x.shape[0], sysm.n_modes
+    xb = x[:, :sysm.n_blade_states].reshape(bsz, sysm.n_blades, 2 * n)
+    z = x[:, sysm.n_blade_states:]
     psi_b = _blade_azimuths(psi, sysm)
-    qdd, load_wake, _ = _blade_accel(psi_b, q, qd, u, sysm, z=z)
-    mu = sysm.advance_ratio
-    zdot = sysm.wake.derivative(z, load_wake, psi_b, sysm.blade.quad_a.w, mu,
-                                np.asarray(mu) * np.tan(u[:, 3]), sysm.uniform_inflow)
-    blade = np.stack([qd, qdd], axis=2).reshape(x.shape[0], -1)
-    return np.concatenate([blade, zdot], axis=1)
+    table = sysm.wake.harmonics_table(psi_b)
+    qdd, load_wake, _ = _blade_accel(psi_b, xb, u, sysm, z=z, table=table)
+    out = np.empty(x.shape, dtype=np.result_type(x, u, qdd))
+    ob = out[:, :sysm.n_blade_states].reshape(bsz, sysm.n_blades, 2 * n)
+    ob[..., :n] = xb[..., n:]
+    ob[..., n:] = qdd
+    if sysm.wake.n_states:
+        mu = sysm.advance_ratio
+        out[:, sysm.n_blade_states:] = sysm.wake.derivative(
+            z, load_wake, psi_b, sysm.blade.quad_a.w, mu, np.asarray(mu) * np.tan(u[:, 3]),
+            sysm.uniform_inflow, table)
+    return out
 
 
 def evaluate(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> dict:
     """Section quantities at the aerodynamic points (loads, velocities, angle of attack,
     inflow) and modal accelerations; for output and plots, not for integration."""
-    q, qd, z = _split(x, sysm)
+    bsz, n = x.shape[0], sysm.n_modes
+    xb = x[:, :sysm.n_blade_states].reshape(bsz, sysm.n_blades, 2 * n)
     psi_b = _blade_azimuths(psi, sysm)
-    qdd, _, loads = _blade_accel(psi_b, q, qd, u, sysm, z=z, want_loads=True)
+    qdd, _, loads = _blade_accel(psi_b, xb, u, sysm, z=x[:, sysm.n_blade_states:],
+                                 want_loads=True)
     loads["qdd"] = qdd
     loads["psi_b"] = psi_b
     return loads
@@ -373,8 +470,9 @@ def hub_loads(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem,
     if inertial:
         xs, ws = b.quad_s.x, b.quad_s.w
         qdd = ev["qdd"]
-        acc_w = qdd @ sysm.Sq[:, sysm.sl["q"]["w_s"]]
-        acc_v = qdd @ sysm.Sq[:, sysm.sl["q"]["v_s"]]
+        n = sysm.n_modes
+        acc_w = qdd @ sysm.S[:n, sysm.sl["w_s"]]
+        acc_v = qdd @ sysm.S[:n, sysm.sl["v_s"]]
         v_s, w_s, vd_s, wd_s = ev["v_s"], ev["w_s"], ev["vd_s"], ev["wd_s"]
         a1 = -2.0 * vd_s * cb - xs * cb * cb + w_s * sb * cb
         a2 = acc_v + 2.0 * ev["u_dot"] * cb - 2.0 * wd_s * sb - v_s

@@ -4,10 +4,13 @@ Every model is a small immutable object with the same pure, batched methods, so 
 right-hand side plugs any of them in without knowing which one it has:
 
 - ``n_states`` / ``labels``: the wake states appended to the rotor state (may be 0).
-- ``induced(z, psi_b, x, held)``: induced inflow lambda_i (positive DOWN through the disk, by
+- ``harmonics_table(psi_b)``: azimuthal functions of the blade azimuths, computed once per
+  right-hand side and passed to ``induced`` and ``derivative`` as ``table``.
+- ``induced(z, psi_b, x, held, table)``: induced inflow lambda_i (positive DOWN through the disk, by
   Omega R) at radial stations ``x`` (fractions of R) of every blade, shape (B, Q, len(x)).
-- ``mean_induced(z, held)``: the mean induced inflow lambda_m used in the mass-flow parameter.
-- ``derivative(z, load, psi_b, mu, lam_f, held)``: d z / d psi from the blade normal loads
+- ``decay_operator(mu, lam_f, lam_m)``: the wake's own linear operator -[K]^-1 [V] [L]^-1 at a
+  flow condition (used by the integrator's integrating factor, never by the physics).
+- ``derivative(z, load, psi_b, w, mu, lam_f, held, table)``: d z / d psi from the blade normal loads
   ``load`` = Lbar = L / (rho Omega^2 R^3) per unit span at the aerodynamic Gauss points, shape
   (B, Q, G), integrated with the quadrature weights ``w``.
 
@@ -61,12 +64,19 @@ class UniformInflow:
     labels: tuple[str, ...] = ()
     name: str = "uniform"
 
-    def induced(self, z, psi_b, x, held):
-        return np.broadcast_to(np.asarray(held)[..., None, None] if np.ndim(held) else held,
-                               (z.shape[0], psi_b.shape[-1], x.size)) * np.ones(1, dtype=z.dtype)
+    def harmonics_table(self, psi_b):
+        return None
+
+    def induced(self, z, psi_b, x, held, table=None):
+        held = np.asarray(held)
+        return held[:, None, None] if held.ndim else held
 
     def mean_induced(self, z, held):
-        return np.broadcast_to(held, (z.shape[0],)) * np.ones(1, dtype=z.dtype)
+        return np.asarray(held) + 0 * z[:, :1].sum(axis=1)
+
+    def decay_operator(self, mu: float, lam_f: float, lam_m: float) -> np.ndarray:
+        """d z' / d z of the wake alone at a flow condition (none for this model)."""
+        return np.zeros((0, 0))
 
     def derivative(self, z, load, psi_b, w, mu, lam_f, held):
         return np.zeros((load.shape[0], 0), dtype=load.dtype)
@@ -74,14 +84,6 @@ class UniformInflow:
     def guess(self, lam_i: float) -> np.ndarray:
         """Wake states of a uniform induced inflow lambda_i (none for this model)."""
         return np.zeros(0)
-
-
-def _load_moments(load, psi_b, w, x):
-    """(1/pi) sum_q int Lbar {1, x sin psi_q, x cos psi_q} dx -> (C_T, C_s, C_c), each (B,)."""
-    lw = load * w
-    ct = lw.sum(axis=(1, 2)) / np.pi
-    lx = (lw * x).sum(axis=2)
-    return ct, (lx * np.sin(psi_b)).sum(axis=1) / np.pi, (lx * np.cos(psi_b)).sum(axis=1) / np.pi
 
 
 @dataclass(frozen=True)
@@ -96,10 +98,18 @@ class PittPetersInflow:
     x_aero: np.ndarray = field(default_factory=lambda: np.zeros(0))
     minv: np.ndarray = field(default_factory=lambda: 1.0 / np.diag(_pp().apparent_mass()))
 
-    def induced(self, z, psi_b, x, held):
-        nu0, nus, nuc = z[:, 0], z[:, 1], z[:, 2]
-        lin = nus[:, None] * np.sin(psi_b) + nuc[:, None] * np.cos(psi_b)
-        return nu0[:, None, None] + lin[..., None] * x
+    def harmonics_table(self, psi_b):
+        return np.sin(psi_b), np.cos(psi_b)
+
+    def induced(self, z, psi_b, x, held, table=None):
+        sp, cp = table if table is not None else self.harmonics_table(psi_b)
+        lin = z[:, 1:2] * sp + z[:, 2:3] * cp
+        return z[:, 0, None, None] + lin[..., None] * x
+
+    def decay_operator(self, mu: float, lam_f: float, lam_m: float) -> np.ndarray:
+        """-[M]^-1 [V] [L(X)]^-1: d z' / d z of the wake alone at a flow condition."""
+        _, vt, v, xs = flow_parameters(mu, lam_f, lam_m)
+        return -(self.minv * np.array([vt, v, v]))[:, None] * _pp().inverse_influence(xs)
 
     def mean_induced(self, z, held):
         return z[:, 0]
@@ -108,14 +118,17 @@ class PittPetersInflow:
         """Wake states of a uniform induced inflow lambda_i: nu0 = lambda_i."""
         return np.array([lam_i, 0.0, 0.0])
 
-    def derivative(self, z, load, psi_b, w, mu, lam_f, held):
+    def derivative(self, z, load, psi_b, w, mu, lam_f, held, table=None):
         _, vt, v, xs = flow_parameters(mu, lam_f, z[:, 0])
-        linv = _pp().inverse_influence(xs * np.ones_like(z[:, 0]))   # (B, 3, 3)
-        ln = np.einsum("bij,bj->bi", linv, z)
-        ct, cs, cc = _load_moments(load, psi_b, w, self.x_aero)
-        vmat = np.stack([vt * np.ones_like(z[:, 0]), v * np.ones_like(z[:, 0]),
-                         v * np.ones_like(z[:, 0])], axis=1)
-        return self.minv * (np.stack([ct, cs, cc], axis=1) - vmat * ln)
+        linv = _pp().inverse_influence(xs + 0 * z[:, 0])            # (B, 3, 3)
+        ln = (linv @ z[:, :, None])[..., 0]
+        sp, cp = table if table is not None else self.harmonics_table(psi_b)
+        lw = load * w
+        lx = lw @ self.x_aero
+        forcing = np.stack([lw.sum(axis=(1, 2)), (lx * sp).sum(axis=1),
+                            (lx * cp).sum(axis=1)], axis=1) / np.pi
+        vv = np.stack([vt + 0 * z[:, 0], v + 0 * z[:, 0], v + 0 * z[:, 0]], axis=1)
+        return self.minv * (forcing - vv * ln)
 
 
 @dataclass(frozen=True)
@@ -142,6 +155,8 @@ class PetersHeInflow:
     kinv: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tau_scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
     is_sine: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phase: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phi_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     inverse: object = None
 
     @classmethod
@@ -158,18 +173,34 @@ class PetersHeInflow:
                    n_states=peters_he.state_count(m, s),
                    labels=tuple(peters_he.state_labels(m, s)), n_cos=(m + 1) * s,
                    r_idx=r, phi_a=phi, kinv=1.0 / kdiag, tau_scale=scale, is_sine=is_sine,
+                   phase=np.where(is_sine, np.pi / 2, 0.0), phi_t=np.ascontiguousarray(phi.T),
                    inverse=peters_he.InverseInfluence(m, s))
 
-    def _harmonics(self, psi_b):
-        rp = psi_b[..., None] * self.r_idx                       # (B, Q, n)
-        return np.where(self.is_sine, np.sin(rp), np.cos(rp))
+    def harmonics_table(self, psi_b):
+        """cos(r psi_q) for cosine states, sin(r psi_q) for sine states: (B, Q, n)."""
+        # cos(r psi - pi/2 [sine]) = sin(r psi): one cosine call for both blocks
+        return np.cos(psi_b[..., None] * self.r_idx - self.phase)
 
-    def induced(self, z, psi_b, x, held):
-        from . import peters_he
+    def induced(self, z, psi_b, x, held, table=None):
+        table = self.harmonics_table(psi_b) if table is None else table
+        if x is self.x_aero:
+            phi = self.phi_a
+        else:
+            from . import peters_he
 
-        phi = self.phi_a if x is self.x_aero else peters_he.shape_function_matrix(
-            self.harmonics, self.shape_functions, x)
-        return (z[:, None, :] * self._harmonics(psi_b)) @ phi
+            phi = peters_he.shape_function_matrix(self.harmonics, self.shape_functions, x)
+        return (z[:, None, :] * table) @ phi
+
+    def decay_operator(self, mu: float, lam_f: float, lam_m: float) -> np.ndarray:
+        """-[K]^-1 [V] [L(X)]^-1: d z' / d z of the wake alone at a flow condition."""
+        _, vt, v, xs = flow_parameters(mu, lam_f, lam_m)
+        lci, lsi = self.inverse.matrices(xs)
+        nc = self.n_cos
+        linv = np.zeros((self.n_states, self.n_states))
+        linv[:nc, :nc], linv[nc:, nc:] = lci, lsi
+        vv = np.full(self.n_states, v)
+        vv[0] = vt
+        return -(self.kinv * vv)[:, None] * linv
 
     def mean_induced(self, z, held):
         return np.sqrt(3.0) * z[:, 0]
@@ -180,18 +211,17 @@ class PetersHeInflow:
         out[0] = lam_i / np.sqrt(3.0)
         return out
 
-    def derivative(self, z, load, psi_b, w, mu, lam_f, held):
+    def derivative(self, z, load, psi_b, w, mu, lam_f, held, table=None):
         _, vt, v, xs = flow_parameters(mu, lam_f, np.sqrt(3.0) * z[:, 0])
-        proj = (load * w) @ self.phi_a.T                         # (B, Q, n)
-        tau = (proj * self._harmonics(psi_b)).sum(axis=1) * self.tau_scale
+        table = self.harmonics_table(psi_b) if table is None else table
+        proj = (load * w) @ self.phi_t                           # (B, Q, n)
+        tau = (proj * table).sum(axis=1) * self.tau_scale        # tau^c, tau^s
         nc = self.n_cos
-        xb = xs * np.ones(z.shape[0], dtype=z.dtype)
-        lc, ls = self.inverse.apply(xb, z[:, :nc], z[:, nc:])
-        lz = np.concatenate([lc, ls], axis=1)
-        vv = (v * np.ones(z.shape[0], dtype=z.dtype))[:, None] * np.ones(self.n_states)
-        vv = vv.astype(np.result_type(vv, z))
-        vv[:, 0] = vt * np.ones(z.shape[0])
-        return self.kinv * (0.5 * tau - vv * lz)
+        lc, ls = self.inverse.apply(xs + 0 * z[:, 0], z[:, :nc], z[:, nc:])
+        lz = np.concatenate([lc, ls], axis=1)                    # [L]^-1 alpha
+        out = 0.5 * tau - (v + 0 * z[:, 0])[:, None] * lz        # [V] = V ...
+        out[:, 0] -= (vt - v) * lz[:, 0]                         # ... and V_T on alpha_1^0
+        return self.kinv * out
 
 
 def make_inflow(model: str, harmonics: int, shape_functions: int, x_aero: np.ndarray):

@@ -644,7 +644,7 @@ class InverseInfluence:
     def _apply_block(w: np.ndarray, n_terms: int, tb: np.ndarray, a: np.ndarray) -> np.ndarray:
         b, n = a.shape
         y = (a @ w).reshape(b, n_terms, n)        # one stacked product: C_k alpha for all k
-        return np.einsum("bk,bki->bi", tb[:, :n_terms], y)
+        return (tb[:, None, :n_terms] @ y)[:, 0, :]
 
     def apply(
         self, x: np.ndarray, alpha_c: np.ndarray, alpha_s: np.ndarray
