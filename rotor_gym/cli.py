@@ -167,12 +167,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    _load_commands()
-    parser = build_parser()
+    import importlib
+
+    registry = importlib.import_module("rotor_gym.cli")   # the same module under -m too
+    registry._load_commands()
+    parser = registry.build_parser()
     args = parser.parse_args(argv)
     try:
         cfg = _case(args)
-        out = COMMANDS[args.command][0](args, cfg)
+        out = registry.COMMANDS[args.command][0](args, cfg)
     except (ConfigError, FileNotFoundError) as err:
         print(f"rotor-gym {args.command}: error: {err}", file=sys.stderr)
         return 2

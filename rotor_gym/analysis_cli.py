@@ -1,0 +1,115 @@
+"""Analysis subcommands of ``rotor-gym``: trim, floquet, moving-block, wake-matrices."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .cli import command
+from .config import Config
+
+__all__: list[str] = []
+
+
+def _print_trim(tr) -> None:
+    names = ("theta_0", "theta_1c", "theta_1s", "alpha_s")
+    print(f"trim ({tr.mode}): converged in {tr.iterations} iterations, "
+          f"|R| = {tr.residual_norm:.2e}, cond(J) = {tr.jacobian_condition:.3g}")
+    print("  controls (deg): " + ", ".join(f"{n} = {v:+.4f}"
+                                           for n, v in zip(names, tr.controls_deg)))
+    ld = tr.loads
+    print(f"  loads: CT = {ld['CT']:.6f}, CH = {ld['CH']:+.3e}, CY = {ld['CY']:+.3e}, "
+          f"CQ = {ld['CQ']:.4e}, CMx = {ld['CMx']:+.2e}, CMy = {ld['CMy']:+.2e}")
+
+
+def _print_modes(fl) -> None:
+    rpm = fl.system.config.rotor.speed_rpm
+    head = f"  {'mode':26s} {'real part':>11s} {'freq':>8s} {'zeta':>9s}"
+    print(head + ("  sigma (1/s)  freq (Hz)" if rpm else ""))
+    for row in fl.table():
+        line = (f"  {row['mode']:26s} {row['real_part']:+11.6f} {row['frequency']:8.4f} "
+                f"{row['damping_ratio']:+9.5f}")
+        if rpm:
+            line += f"  {row['sigma_per_s']:+11.4f} {row['frequency_hz']:9.3f}"
+        print(line)
+    print(f"  (per rev; real part < 0 is stable; fixed-frame frequencies)  Liouville error "
+          f"{fl.liouville_error:.2e}")
+
+
+@command("trim", "periodic shooting trim (trim.mode propulsive or wind-tunnel)")
+def cmd_trim(args: argparse.Namespace, cfg: Config) -> dict:
+    from .trim import trim
+
+    tr = trim(cfg)
+    if not args.json:
+        _print_trim(tr)
+    return tr.summary()
+
+
+@command("floquet", "trim, then Floquet stability of every multiblade and wake mode")
+def cmd_floquet(args: argparse.Namespace, cfg: Config) -> dict:
+    from .floquet import floquet
+
+    fl = floquet(cfg)
+    if not args.json:
+        _print_trim(fl.trim)
+        print(f"Floquet modes ({len(fl.modes)}):")
+        _print_modes(fl)
+    return {"trim": fl.trim.summary(), "modes": fl.table(),
+            "exponents": fl.exponents, "liouville_error": fl.liouville_error}
+
+
+def _mb_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mode", default="lag1-regressive", help="mode to excite")
+    p.add_argument("--amplitude-deg", type=float, default=0.5, help="stirring amplitude")
+    p.add_argument("--decay-revolutions", type=float, default=30.0)
+
+
+@command("moving-block", "excite a mode, fit its decay, compare with Floquet", _mb_args)
+def cmd_moving_block(args: argparse.Namespace, cfg: Config) -> dict:
+    from .excitation import excite
+
+    ex = excite(cfg, mode=args.mode, amplitude=np.radians(args.amplitude_deg),
+                decay_revolutions=args.decay_revolutions)
+    out = ex.summary()
+    if not args.json:
+        print(f"{args.mode}: Floquet decay rate {out['decay_rate_floquet']:.6f} /rev at "
+              f"{out['frequency_floquet']:.4f} /rev; moving block "
+              f"{out['decay_rate_moving_block']:.6f} /rev (fit residual "
+              f"{out['fit_residual']:.1e}); relative difference "
+              f"{100 * out['relative_difference']:.3f} %")
+    return out
+
+
+def _wm_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--harmonics", type=int, default=None, help="M (default wake.harmonics)")
+    p.add_argument("--shape-functions", type=int, default=None, help="S")
+    p.add_argument("--skew-deg", type=float, default=0.0, help="wake skew angle chi (deg)")
+
+
+@command("wake-matrices", "Peters-He state labels, apparent mass and influence matrices",
+         _wm_args)
+def cmd_wake_matrices(args: argparse.Namespace, cfg: Config) -> dict:
+    from .config import ConfigError
+    from .wake import peters_he
+
+    m = cfg.wake.harmonics if args.harmonics is None else args.harmonics
+    s = cfg.wake.shape_functions if args.shape_functions is None else args.shape_functions
+    try:
+        peters_he.validate_wake_size(m, s)
+        lc, ls = peters_he.influence_matrices(m, s, np.radians(args.skew_deg))
+    except ValueError as err:
+        raise ConfigError(str(err)) from err
+    out = {"harmonics": m, "shape_functions": s, "skew_deg": args.skew_deg,
+           "state_labels": peters_he.state_labels(m, s),
+           "apparent_mass": peters_he.apparent_mass(m, s), "Lc": lc, "Ls": ls}
+    if not args.json:
+        np.set_printoptions(precision=4, suppress=True, linewidth=120)
+        print(f"Peters-He M = {m}, S = {s}: {len(out['state_labels'])} states, "
+              f"skew {args.skew_deg} deg")
+        print("states:", ", ".join(out["state_labels"]))
+        print("apparent mass K:", out["apparent_mass"])
+        print("Lc =\n", lc)
+        print("Ls =\n", ls)
+    return out

@@ -1,0 +1,180 @@
+"""Mode excitation from the trimmed state and moving-block damping of the decay.
+
+The wind-tunnel procedure (Bousman & Winkler, AIAA 81-0653): stir the cyclic pitch at the
+mode's fixed-frame frequency (a rotating pitch vector theta_1c = A cos(w psi), theta_1s =
++-A sin(w psi), turning in the mode's whirl sense), cut the stirring off, and record the decay of
+the mode's multiblade coordinate (the complex whirl coordinate q_1c + i q_1s of the blade
+degree of freedom for cyclic modes, q_0 for collective, q_d for differential modes), measured
+from the periodic trim response. Collective modes are excited with collective pitch
+oscillation instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import Config
+from .floquet import FloquetResult, floquet
+from .integrate import as_system, step
+from .mbc import mbc_kinds, to_multiblade
+from .moving_block import MovingBlockResult, moving_block
+from .rotor import RotorSystem
+from .trim import TrimResult, trim
+
+__all__ = ["ExcitationResult", "excite"]
+
+
+@dataclass(frozen=True)
+class ExcitationResult:
+    """Decay record of one excited mode and its moving-block fit.
+
+    ``psi`` (rad) and ``signal`` (complex multiblade coordinate, perturbation from the periodic
+    trim response) of the free decay after cut-off; ``floquet_mode`` and ``moving_block`` the
+    two estimates; ``decay_rate_floquet`` = -real part (per rev), ``decay_rate_moving_block``
+    and their ``relative_difference``.
+    """
+
+    mode: str
+    psi: np.ndarray
+    signal: np.ndarray
+    floquet_mode: object
+    moving_block: MovingBlockResult
+    floquet: FloquetResult
+
+    @property
+    def decay_rate_floquet(self) -> float:
+        return -self.floquet_mode.real_part
+
+    @property
+    def decay_rate_moving_block(self) -> float:
+        return self.moving_block.decay_rate
+
+    @property
+    def relative_difference(self) -> float:
+        return abs(self.decay_rate_moving_block / self.decay_rate_floquet - 1.0)
+
+    def summary(self) -> dict:
+        fm = self.floquet_mode
+        return {"mode": self.mode, "frequency_floquet": fm.frequency,
+                "decay_rate_floquet": self.decay_rate_floquet,
+                "decay_rate_moving_block": self.decay_rate_moving_block,
+                "frequency_moving_block": abs(self.moving_block.frequency),
+                "relative_difference": self.relative_difference,
+                "fit_residual": self.moving_block.residual}
+
+
+def _coordinate(sysm: RotorSystem, dof: str, kind: str):
+    """Function mapping states (N, n) at azimuths psi (N,) to the mode's MBC coordinate."""
+    j = sysm.blade.labels.index(dof)
+    kinds = mbc_kinds(sysm.n_blades)
+    n, q = sysm.n_modes, sysm.n_blades
+    if kind in ("collective", "differential"):
+        key = ("collective", 0) if kind == "collective" else ("differential", q // 2)
+        rows = (kinds.index(key),)
+    else:
+        harm = int(kind.lstrip("regresivpog") or 1)
+        rows = (kinds.index(("cos", harm)), kinds.index(("sin", harm)))
+
+    def coord(x: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        blades = x[:, :sysm.n_blade_states].reshape(x.shape[0], q, 2, n)[:, :, 0, j]
+        mb = to_multiblade(blades[..., None], psi)[..., 0]
+        if len(rows) == 1:
+            return mb[:, rows[0]].astype(complex)
+        return mb[:, rows[0]] + 1j * mb[:, rows[1]]
+
+    return coord
+
+
+def excite(case: Config | RotorSystem | TrimResult, mode: str = "lag1-regressive",
+           amplitude: float = np.radians(0.5), stir_revolutions: float = 8.0,
+           decay_revolutions: float = 30.0, floquet_result: FloquetResult | None = None
+           ) -> ExcitationResult:
+    """Excite one mode from the trimmed state and fit its decay with the moving block.
+
+    Parameters
+    ----------
+    case : configuration, rotor system or trim result (trimmed with ``trim.mode`` if needed).
+    mode : Floquet mode name, e.g. "lag1-regressive", "flap1-progressive", "lag1-collective".
+    amplitude : stirring pitch amplitude (rad).
+    stir_revolutions, decay_revolutions : length of the stirring and of the recorded decay.
+    """
+    if amplitude <= 0 or not np.isfinite(amplitude):
+        raise ValueError(f"amplitude must be > 0 (rad), got {amplitude}")
+    if stir_revolutions <= 0 or decay_revolutions <= 2:
+        raise ValueError("stir_revolutions must be > 0 and decay_revolutions > 2")
+    tr = case if isinstance(case, TrimResult) else trim(as_system(case))
+    fl = floquet_result if floquet_result is not None else floquet(tr)
+    fm = fl.mode(mode)
+    sysm = tr.system
+    dof, kind = fm.dof, fm.kind
+    coord = _coordinate(sysm, dof, kind)
+    # whirl sense of the mode: +1 turns with the rotor
+    per_hist = tr.history
+    psi_per = per_hist.psi[:-1]
+    x_per = per_hist.x[:-1, 0, :]
+    if kind in ("collective", "differential"):
+        sense = 0
+    else:
+        sense = _whirl_sense(fl, fm, coord, sysm)
+    h = sysm.lawson_step
+    spr = sysm.config.numerics.steps_per_rev
+    n_stir = int(round(stir_revolutions * spr))
+    n_dec = int(round(decay_revolutions * spr))
+    u0 = tr.controls.copy()
+    x = tr.state[None, :].copy()
+    w = fm.frequency
+    psi = 0.0
+    for i in range(n_stir):
+        u = u0.copy()
+        ramp = min(1.0, i / max(1, spr))           # one-revolution ramp-in
+        if sense == 0:
+            u[0] += ramp * amplitude * np.sin(w * psi)
+        else:
+            u[1] += ramp * amplitude * np.cos(w * psi)
+            u[2] += ramp * amplitude * sense * np.sin(w * psi)
+        x = step(psi, x, u[None, :], sysm)
+        psi += h
+    rec = np.empty((n_dec + 1, sysm.n_states))
+    rec[0] = x[0]
+    psis = psi + h * np.arange(n_dec + 1)
+    for i in range(n_dec):
+        x = step(psis[i], x, u0[None, :], sysm)
+        rec[i + 1] = x[0]
+    # perturbation from the periodic response (period 2 pi; the trim history has one rev)
+    k = np.rint((psis % (2 * np.pi)) / h).astype(int) % spr
+    delta = rec - x_per[k]
+    y = coord(delta, psis)
+    t = psis - psis[0]
+    freq = w if sense >= 0 else -w
+    if sense == 0:
+        y = y.real
+        freq = w if w > 1e-6 else None
+    mb = moving_block(t, y, frequency=freq if freq else None)
+    return ExcitationResult(mode=mode, psi=psis, signal=y, floquet_mode=fm, moving_block=mb,
+                            floquet=fl)
+
+
+def _whirl_sense(fl: FloquetResult, fm, coord, sysm: RotorSystem) -> int:
+    """+1 if the mode's whirl coordinate q_c + i q_s turns with the rotor, -1 against it.
+
+    From the eigen-solution x(psi) = Phi(psi) v over one period: the positive-frequency member
+    of a cyclic pair has its content in q_c + i q_s when it turns with the rotor."""
+    from .floquet import transition_matrix
+
+    tr = fl.trim
+    vec = fl.eigenvectors[:, fm.index]
+    _, traj, _ = transition_matrix(sysm, tr.state, tr.controls, record=True)
+    sol = np.einsum("tji,j->ti", traj, vec)       # complex eigen-solution
+    psi = sysm.lawson_step * np.arange(sol.shape[0])
+    n, q = sysm.n_modes, sysm.n_blades
+    j = sysm.blade.labels.index(fm.dof)
+    blades = sol[:, :sysm.n_blade_states].reshape(sol.shape[0], q, 2, n)[:, :, 0, j]
+    mb = to_multiblade(blades[..., None], psi)[..., 0]
+    kinds = mbc_kinds(q)
+    harm = int(fm.kind.lstrip("regresivpog") or 1)
+    c, s = mb[:, kinds.index(("cos", harm))], mb[:, kinds.index(("sin", harm))]
+    plus, minus = np.abs(c + 1j * s).mean(), np.abs(c - 1j * s).mean()
+    freq_sign = 1.0 if fl.exponents[fm.index].imag >= 0 else -1.0
+    return int(np.sign((plus - minus) * freq_sign)) or 1
