@@ -1,0 +1,223 @@
+"""Trim, Floquet and moving-block validation (issue 4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from rotor_gym import build_rotor, excite, floquet, rhs_jacobian, trim
+from rotor_gym.integrate import propagate
+from rotor_gym.mbc import mbc_kinds, mbc_matrix
+from rotor_gym.trim import TrimError
+
+from .conftest import case
+
+
+def hover_constant_matrix(sysm, x0, u, blade_frame: str):
+    """Hover: the constant-coefficient matrix T^-1 (A T - dT/dpsi) at psi = 0.
+
+    x = T(psi) y with, for the blades, either the multiblade (Fourier) expansion applied to every
+    blade state component ("mbc") or none ("rotating"), and for the Peters-He wake the rotation
+    of each harmonic r >= 1 pair by r psi: alpha = a cos r psi - b sin r psi,
+    beta = a sin r psi + b cos r psi (the discrete-blade wake harmonics r >= Q/2 make the
+    multiblade system with a fixed-frame wake periodic at Q/rev, so only this rotated wake is
+    time-invariant in hover)."""
+    q, nb = sysm.n_blades, sysm.n_blade_states
+    m2 = 2 * sysm.n_modes
+    a, _ = rhs_jacobian(sysm, 0.0, x0, u)
+    t = np.eye(sysm.n_states)
+    td = np.zeros_like(t)
+    if blade_frame == "mbc":
+        basis = np.linalg.inv(mbc_matrix(q, 0.0))           # blade k <- MBC coordinate
+        dbasis = np.zeros_like(basis)
+        psik = 2 * np.pi * np.arange(q) / q
+        for col, (kind, n) in enumerate(mbc_kinds(q)):
+            if kind == "cos":
+                dbasis[:, col] = -n * np.sin(n * psik)
+            elif kind == "sin":
+                dbasis[:, col] = n * np.cos(n * psik)
+        t[:nb, :nb] = np.kron(basis, np.eye(m2))
+        td[:nb, :nb] = np.kron(dbasis, np.eye(m2))
+    wake = sysm.wake
+    if wake.n_states and wake.name == "peters-he":
+        r, sine = wake.r_idx, wake.is_sine
+        # pair the k-th sine state of harmonic r with the k-th cosine state of harmonic r
+        for ri in range(1, wake.harmonics + 1):
+            cs = [i for i in range(wake.n_states) if not sine[i] and r[i] == ri]
+            ss = [i for i in range(wake.n_states) if sine[i] and r[i] == ri]
+            for ic, is_ in zip(cs, ss):
+                td[nb + ic, nb + is_] = -ri
+                td[nb + is_, nb + ic] = ri
+    return np.linalg.solve(t, a @ t - td)
+
+
+@pytest.mark.parametrize("wake", ["uniform", "peters-he"])
+def test_hover_floquet_equals_constant_coefficient_system(wake):
+    cfg = case(wake__model=wake, wake__harmonics=4, wake__shape_functions=2,
+               numerics__steps_per_rev=288)
+    fl = floquet(cfg)
+    tr = fl.trim
+    q = tr.system.n_blades
+    if wake == "uniform":
+        # multiblade coordinates: exponents modulo Q/rev and resolved frequencies
+        lam = np.linalg.eigvals(hover_constant_matrix(tr.system, tr.state, tr.controls, "mbc"))
+        period = q
+        for m in fl.modes:
+            err = np.abs(lam.real - m.real_part) + np.abs(np.abs(lam.imag) - m.frequency)
+            assert err.min() < 1e-6, m.name
+    else:
+        # rotating blades and rotating wake harmonics: exponents modulo 1/rev
+        lam = np.linalg.eigvals(
+            hover_constant_matrix(tr.system, tr.state, tr.controls, "rotating"))
+        period = 1
+    for ev in lam:
+        d_im = (fl.exponents.imag - ev.imag + period / 2) % period - period / 2
+        assert np.min(np.abs(fl.exponents.real - ev.real) + np.abs(d_im)) < 1e-6
+    assert lam.size == fl.exponents.size
+
+
+def classical_flap_exponents(gamma: float, mu: float) -> np.ndarray:
+    """beta'' + (g/8)(1 + 4/3 mu sin psi) beta' + [1 + (g/8)(4/3 mu cos psi
+    + mu^2 sin 2 psi)] beta = 0 over one revolution, exponents ln(z) / 2 pi."""
+    def f(psi, y):
+        b, bd = y[:2], y[2:]
+        c = gamma / 8 * (1 + 4 / 3 * mu * np.sin(psi))
+        k = 1 + gamma / 8 * (4 / 3 * mu * np.cos(psi) + mu**2 * np.sin(2 * psi))
+        return np.concatenate([bd, -c * bd - k * b])
+
+    sol = solve_ivp(f, (0, 2 * np.pi), np.array([1.0, 0.0, 0.0, 1.0]), method="DOP853",
+                    rtol=1e-12, atol=1e-14)
+    phi = sol.y[:, -1].reshape(2, 2).T
+    return np.log(np.linalg.eigvals(phi).astype(complex)) / (2 * np.pi)
+
+
+def rigid_flap_case(gamma, mu, reverse_flow):
+    return case(rotor__blades=1, blade__model="rigid", blade__flap_modes=1,
+                blade__lag_modes=0, blade__torsion_modes=0, blade__flap_frequency=1.0,
+                rotor__lock_number=gamma, rotor__drag_coefficient=0.0,
+                rotor__reverse_flow=reverse_flow, flight__advance_ratio=mu,
+                flight__thrust_level=0.0, trim__mode="wind-tunnel",
+                numerics__steps_per_rev=144)
+
+
+def _match(eta, ref):
+    """max over ref of the distance to the nearest exponent (Im modulo 1)."""
+    out = 0.0
+    for r in ref:
+        d_im = (eta.imag - r.imag + 0.5) % 1.0 - 0.5
+        out = max(out, np.min(np.abs(eta.real - r.real) + np.abs(d_im)))
+    return out
+
+
+@pytest.mark.parametrize("gamma", [8.0, 12.0])
+@pytest.mark.parametrize("mu", [0.3, 0.8])
+def test_rigid_flap_matches_classical_periodic_equation(gamma, mu):
+    fl = floquet(rigid_flap_case(gamma, mu, reverse_flow=False))
+    assert np.max(np.abs(fl.trim.state)) < 1e-12          # the periodic solution is zero
+    assert _match(fl.exponents, classical_flap_exponents(gamma, mu)) < 1e-4
+
+
+def test_rigid_flap_reverse_flow_changes_decay_little_at_mu_03():
+    for gamma in (8.0, 12.0):
+        ref = classical_flap_exponents(gamma, 0.3)
+        eta = floquet(rigid_flap_case(gamma, 0.3, reverse_flow=True)).exponents
+        assert np.max(np.abs(np.sort(eta.real) / np.sort(ref.real) - 1)) < 0.01
+
+
+def test_liouville_determinant():
+    fl = floquet(case(flight__advance_ratio=0.3, wake__model="pitt-peters",
+                      numerics__steps_per_rev=288))
+    assert fl.liouville_error < 1e-6
+
+
+def test_trim_converges_and_is_periodic():
+    cfg = case(flight__advance_ratio=0.3, wake__model="pitt-peters")
+    tr = trim(cfg)
+    assert tr.residual_norm < cfg.trim.tolerance
+    assert tr.residual_history[-1] == tr.residual_norm and tr.iterations >= 1
+    sysm = tr.system
+    x1 = propagate(sysm, tr.state[None], tr.controls[None], 0.0, cfg.numerics.steps_per_rev)
+    assert np.max(np.abs(x1[0] - tr.state)) < 1e-7
+    assert abs(tr.loads["CT"] / cfg.rotor.solidity - cfg.flight.thrust_level) < 1e-7
+    assert abs(tr.loads["CMx"]) < 1e-9 and abs(tr.loads["CMy"]) < 1e-9
+    a_s = tr.controls[3]
+    prop = tr.loads["CT"] * np.sin(a_s) - tr.loads["CH"] * np.cos(a_s)
+    assert abs(prop - 0.5 * 0.09 * cfg.flight.flat_plate_area) < 1e-9
+
+
+def test_hover_propulsive_trim_has_no_cyclic_and_bemt_collective():
+    cfg = case(blade__torsion_modes=0)
+    tr = trim(cfg)
+    assert np.max(np.abs(tr.controls[1:])) < 1e-6
+    sig, a, ct_s = 0.05, 6.28, 0.1
+    lam = np.sqrt(sig * ct_s / 2)
+    theta0 = 3 * (2 * ct_s / a + lam / 2)                  # blade-element momentum, hover
+    assert abs(tr.controls[0] / theta0 - 1) < 0.02
+    assert abs(tr.uniform_inflow - lam) < 1e-7             # momentum theory held
+
+
+def test_trim_failure_raises_with_history():
+    cfg = case(flight__advance_ratio=0.3, trim__max_iterations=2)
+    with pytest.raises(TrimError) as info:
+        trim(cfg)
+    assert len(info.value.residual_history) == 3
+    assert "residual history" in str(info.value)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.4])
+@pytest.mark.parametrize("wake", ["uniform", "peters-he"])
+def test_moving_block_cross_validates_floquet(mu, wake):
+    cfg = case(flight__advance_ratio=mu, wake__model=wake, wake__harmonics=2,
+               wake__shape_functions=2)
+    ex = excite(cfg, mode="lag1-regressive")
+    assert ex.moving_block.good
+    assert ex.relative_difference < 0.05
+
+
+def test_mode_labels_distinct_and_stable():
+    fl = floquet(case())
+    names = [m.name for m in fl.modes]
+    assert len(fl.modes) == 18 and len(set(names)) == 18
+    dofs = ("flap1", "flap2", "lag1", "lag2", "torsion1", "torsion2")
+    assert {(m.dof, m.kind) for m in fl.modes} == {
+        (d, k) for d in dofs for k in ("collective", "regressive", "progressive")}
+    a, b = floquet(case(flight__advance_ratio=0.30)), floquet(case(flight__advance_ratio=0.32))
+    for m in a.modes:
+        other = b.mode(m.name)
+        assert abs(other.frequency - m.frequency) < 0.02, m.name
+        assert abs(other.real_part - m.real_part) < 0.01, m.name
+
+
+@pytest.mark.parametrize("blades, kinds", [
+    (4, {"collective", "regressive", "progressive", "differential"}),
+    (5, {"collective", "regressive", "progressive", "regressive2", "progressive2"}),
+    (6, {"collective", "regressive", "progressive", "regressive2", "progressive2",
+         "differential"}),
+])
+def test_mode_labels_other_blade_counts(blades, kinds):
+    fl = floquet(case(rotor__blades=blades, blade__flap_modes=1, blade__lag_modes=1,
+                      blade__torsion_modes=1, numerics__steps_per_rev=12 * blades))
+    labels = {(m.dof, m.kind) for m in fl.modes}
+    assert labels == {(d, k) for d in ("flap1", "lag1", "torsion1") for k in kinds}
+    lag_reg = fl.mode("lag1-regressive")
+    assert abs(lag_reg.frequency - abs(1 - 0.7)) < 0.05     # w_lag - 1 in the fixed frame
+
+
+def test_rotating_frequencies_in_hover_labels():
+    """Hover, uniform inflow (no interblade coupling): collective modes sit at the rotating
+    frequency, cyclic ones at w -+ 1, all with the same decay rate."""
+    fl = floquet(case(blade__torsion_modes=0))
+    coll = fl.mode("lag1-collective")
+    assert abs(fl.mode("lag1-regressive").frequency - abs(coll.frequency - 1)) < 1e-6
+    assert abs(fl.mode("lag1-progressive").frequency - (coll.frequency + 1)) < 1e-6
+    assert abs(fl.mode("lag1-regressive").real_part - coll.real_part) < 1e-6
+
+
+def test_floquet_of_wake_states_present():
+    fl = floquet(case(wake__model="peters-he", wake__harmonics=2, wake__shape_functions=2,
+                      flight__advance_ratio=0.2))
+    n_wake = build_rotor(fl.system.config).wake.n_states
+    wake_modes = [m for m in fl.modes if m.dof == "wake"]
+    assert len(wake_modes) >= 1 and fl.transition.shape[0] == 36 + n_wake
+    assert all(m.real_part < 0 for m in wake_modes)
