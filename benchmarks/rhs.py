@@ -27,14 +27,14 @@ def main() -> None:
             x[:, sysm.n_blade_states:] += sysm.wake.guess(0.03)
             u = np.tile([0.25, 0.04, -0.18, 0.13], (batch, 1))
             n = 300 if batch == 1 else 20
-            t = best_of(lambda: [rhs(0.3, x, u, sysm) for _ in range(n)]) / n
+            t = best_of(lambda x=x, u=u, s=sysm, n=n: [rhs(0.3, x, u, s) for _ in range(n)]) / n
             row[f"rhs/s batch {batch}"] = 1.0 / t
             row[f"state-evals/s batch {batch}"] = batch / t
         x = sysm.zero_state(1)
         x[:, sysm.n_blade_states:] = sysm.wake.guess(0.03)
         u = np.array([[0.25, 0.04, -0.18, 0.13]])
         spr = sysm.config.numerics.steps_per_rev
-        t = best_of(lambda: propagate(sysm, x, u, 0.0, 5 * spr)) / 5
+        t = best_of(lambda x=x, u=u, s=sysm, k=spr: propagate(s, x, u, 0.0, 5 * k)) / 5
         row["rev/s batch 1"] = 1.0 / t
         rows.append(row)
     report("rhs", rows, note=f"numerics.steps_per_rev = {spr} (Lawson-RK4: 4 rhs per step), "

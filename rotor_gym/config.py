@@ -23,10 +23,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
+
+import tomllib
 
 __all__ = [
     "ConfigError",
@@ -118,7 +120,8 @@ class RotorConfig:
         _check_number("rotor.root_cutout", self.root_cutout, 0.0, 0.9)
         _check_number("rotor.precone", self.precone, -0.2, 0.2)
         if not isinstance(self.reverse_flow, bool):
-            raise ConfigError(f"rotor.reverse_flow must be true or false, got {self.reverse_flow!r}")
+            raise ConfigError(
+                f"rotor.reverse_flow must be true or false, got {self.reverse_flow!r}")
         _check_number("rotor.mass_radius_of_gyration", self.mass_radius_of_gyration, 0.0, 0.2,
                       lo_open=True)
         if self.radius is not None:
@@ -165,7 +168,8 @@ class BladeConfig:
         _check_int("blade.lag_modes", self.lag_modes, 0, hi)
         _check_int("blade.torsion_modes", self.torsion_modes, 0, hi)
         if self.flap_modes + self.lag_modes + self.torsion_modes == 0:
-            raise ConfigError("blade.flap_modes + blade.lag_modes + blade.torsion_modes must be >= 1")
+            raise ConfigError(
+                "blade.flap_modes + blade.lag_modes + blade.torsion_modes must be >= 1")
         _check_number("blade.flap_frequency", self.flap_frequency, 0.0, 20.0, lo_open=True)
         _check_number("blade.lag_frequency", self.lag_frequency, 0.0, 20.0, lo_open=True)
         _check_number("blade.torsion_frequency", self.torsion_frequency, 1.0, 40.0, lo_open=True)

@@ -12,31 +12,63 @@ __all__ = ["run_demo"]
 
 
 def run_demo(cfg: Config, quiet: bool = False) -> dict[str, Any]:
-    """Baseline rotor: layout and natural frequencies, then 5 revolutions in hover and in
-    forward flight (mu = 0.3) with momentum-theory controls, printing hub loads."""
+    """1. the baseline rotor: state layout and rotating natural frequencies; 2. five
+    revolutions in hover and at mu = 0.3 with closed-form controls, hub loads; 3. propulsive
+    trim at mu = 0.4, C_T/sigma = 0.1 with the Peters-He wake, the table of all multiblade
+    modes and the moving-block cross-check of the lag regressive mode; 4. a short RotorFLT-v0
+    episode under the PI trim controller with the Floquet check at its end (needs gymnasium)."""
+    from .analysis_cli import _print_modes, _print_trim
+    from .excitation import excite
+    from .floquet import floquet
     from .frequencies import natural_frequencies
     from .integrate import simulate
     from .rotor import build_rotor
+    from .trim import trim
 
     say = (lambda *a: None) if quiet else print
     out: dict[str, Any] = {}
     sysm = build_rotor(cfg)
-    say(f"rotor_gym demo: Q = {sysm.n_blades}, {cfg.blade.model} "
-        f"{cfg.blade.flap_modes}-{cfg.blade.lag_modes}-{cfg.blade.torsion_modes} blade, "
-        f"wake {cfg.wake.model}, {sysm.n_states} states")
+    say(f"== rotor_gym demo: Q = {sysm.n_blades}, {cfg.blade.model} "
+        f"{cfg.blade.flap_modes}-{cfg.blade.lag_modes}-{cfg.blade.torsion_modes} blade "
+        f"(flap-lag-torsion modes), wake {cfg.wake.model}, {sysm.n_states} states")
+    say("   blade 1 states: " + ", ".join(sysm.state_labels[:2 * sysm.n_modes]))
     nf = natural_frequencies(sysm)
-    say("rotating natural frequencies (per rev): "
+    say("   rotating natural frequencies (per rev): "
         + ", ".join(f"{k} {v:.3f}" for k, v in nf.as_dict().items()))
     out["natural_frequencies"] = nf.as_dict()
     sig, a = cfg.rotor.solidity, cfg.rotor.lift_slope
     ct = sig * cfg.flight.thrust_level
-    lam = np.sqrt(ct / 2)
-    theta0 = 3 * (2 * ct / (sig * a) + lam / 2)      # hover blade-element momentum
+    theta0 = 3 * (2 * ct / (sig * a) + np.sqrt(ct / 2) / 2)   # hover blade-element momentum
+    say(f"== 5 revolutions with theta_0 = {np.degrees(theta0):.2f} deg held")
     for mu in (0.0, 0.3):
-        case = cfg.replace({"flight.advance_ratio": mu})
-        hist = simulate(case, controls=[theta0, 0.0, 0.0, 0.0], revolutions=5)
+        hist = simulate(cfg.replace({"flight.advance_ratio": mu}),
+                        controls=[theta0, 0.0, 0.0, 0.0], revolutions=5)
         loads = {k: float(v[0]) for k, v in hist.mean_loads().items()}
-        say(f"mu = {mu}: theta0 = {np.degrees(theta0):.2f} deg, 5 rev, last-rev hub loads: "
+        say(f"   mu = {mu}: last-revolution hub loads "
             + ", ".join(f"{k} {v:+.3e}" for k, v in loads.items()))
         out[f"loads_mu_{mu}"] = loads
+    case = cfg.replace({"flight.advance_ratio": 0.4, "wake.model": "peters-he"})
+    say(f"== propulsive trim, mu = 0.4, C_T/sigma = {cfg.flight.thrust_level}, Peters-He "
+        f"M = {case.wake.harmonics}, S = {case.wake.shape_functions}")
+    tr = trim(case)
+    fl = floquet(tr)
+    if not quiet:
+        _print_trim(tr)
+        _print_modes(fl)
+    out["trim"] = tr.summary()
+    out["modes"] = fl.table()
+    ex = excite(tr, "lag1-regressive", floquet_result=fl)
+    s = ex.summary()
+    say(f"== moving block, lag1-regressive: Floquet decay rate {s['decay_rate_floquet']:.6f}"
+        f" /rev, moving block {s['decay_rate_moving_block']:.6f} /rev, difference "
+        f"{100 * s['relative_difference']:.3f} %")
+    out["moving_block"] = s
+    try:
+        import gymnasium  # noqa: F401
+
+        from envs import run_demo_episode
+    except ImportError:
+        say("(gymnasium or envs not available: environment demo skipped)")
+        return out
+    out["env"] = run_demo_episode(quiet=quiet)
     return out

@@ -65,6 +65,11 @@ class ExcitationResult:
                 "fit_residual": self.moving_block.residual}
 
 
+def _harmonic(kind: str) -> int:
+    """Cyclic harmonic n of a kind name: "regressive" -> 1, "progressive2" -> 2."""
+    return int(kind[-1]) if kind[-1].isdigit() else 1
+
+
 def _coordinate(sysm: RotorSystem, dof: str, kind: str):
     """Function mapping states (N, n) at azimuths psi (N,) to the mode's MBC coordinate."""
     j = sysm.blade.labels.index(dof)
@@ -74,7 +79,7 @@ def _coordinate(sysm: RotorSystem, dof: str, kind: str):
         key = ("collective", 0) if kind == "collective" else ("differential", q // 2)
         rows = (kinds.index(key),)
     else:
-        harm = int(kind.lstrip("regresivpog") or 1)
+        harm = _harmonic(kind)
         rows = (kinds.index(("cos", harm)), kinds.index(("sin", harm)))
 
     def coord(x: np.ndarray, psi: np.ndarray) -> np.ndarray:
@@ -112,7 +117,6 @@ def excite(case: Config | RotorSystem | TrimResult, mode: str = "lag1-regressive
     coord = _coordinate(sysm, dof, kind)
     # whirl sense of the mode: +1 turns with the rotor
     per_hist = tr.history
-    psi_per = per_hist.psi[:-1]
     x_per = per_hist.x[:-1, 0, :]
     if kind in ("collective", "differential"):
         sense = 0
@@ -173,7 +177,7 @@ def _whirl_sense(fl: FloquetResult, fm, coord, sysm: RotorSystem) -> int:
     blades = sol[:, :sysm.n_blade_states].reshape(sol.shape[0], q, 2, n)[:, :, 0, j]
     mb = to_multiblade(blades[..., None], psi)[..., 0]
     kinds = mbc_kinds(q)
-    harm = int(fm.kind.lstrip("regresivpog") or 1)
+    harm = _harmonic(fm.kind)
     c, s = mb[:, kinds.index(("cos", harm))], mb[:, kinds.index(("sin", harm))]
     plus, minus = np.abs(c + 1j * s).mean(), np.abs(c - 1j * s).mean()
     freq_sign = 1.0 if fl.exponents[fm.index].imag >= 0 else -1.0

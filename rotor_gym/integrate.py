@@ -11,14 +11,14 @@ on any batch; one step is 2 pi / numerics.steps_per_rev of azimuth.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from .config import Config
-from .rotor import RotorSystem, build_rotor, hub_loads, HubLoads, rhs
+from .rotor import HubLoads, RotorSystem, build_rotor, hub_loads, rhs
 
 __all__ = ["step", "propagate", "simulate", "TimeHistory", "as_system"]
 

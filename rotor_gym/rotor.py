@@ -37,8 +37,8 @@ from .config import Config
 from .quadrature import running_integral_matrix
 from .wake.models import make_inflow
 
-__all__ = ["RotorSystem", "IntegratingFactor", "build_rotor", "rhs", "evaluate", "hub_loads", "HubLoads",
-           "momentum_inflow", "CONTROL_NAMES", "LOAD_NAMES"]
+__all__ = ["RotorSystem", "IntegratingFactor", "build_rotor", "rhs", "evaluate", "hub_loads",
+           "HubLoads", "momentum_inflow", "CONTROL_NAMES", "LOAD_NAMES"]
 
 CONTROL_NAMES = ("collective", "lateral_cyclic", "longitudinal_cyclic", "shaft_tilt")
 LOAD_NAMES = ("CT", "CH", "CY", "CQ", "CMx", "CMy")
@@ -152,10 +152,18 @@ def _assemble(groups: list[tuple[str, np.ndarray]]) -> tuple[np.ndarray, dict]:
 def build_rotor(cfg: Config) -> RotorSystem:
     """Build the rotor system (blade shapes, stiffnesses, wake model, matrices) of a case."""
     b = build_blade(cfg)
-    rc, nf, nl = cfg.rotor, b.n_flap, b.n_lag
+    rc, nf = cfg.rotor, b.n_flap
     n = b.n_modes
     of, ol, ot = 0, nf, nf + b.n_lag
-    F, L, T = (lambda s: _block(n, of, s)), (lambda s: _block(n, ol, s)), (lambda s: _block(n, ot, s))
+    def F(s):
+        return _block(n, of, s)
+
+    def L(s):
+        return _block(n, ol, s)
+
+    def T(s):
+        return _block(n, ot, s)
+
     Z = lambda s: np.zeros((n, s.shape[1]))  # noqa: E731
     rigid = b.model == "rigid"
     shared = (not rigid) and b.quad_a.a == b.quad_s.a

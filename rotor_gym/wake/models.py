@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
 __all__ = ["UniformInflow", "PittPetersInflow", "PetersHeInflow", "make_inflow", "flow_parameters"]
 
 _VT_EPS2 = 1e-12
