@@ -119,15 +119,15 @@ class PittPetersInflow:
 
     def derivative(self, z, load, psi_b, w, mu, lam_f, held, table=None):
         _, vt, v, xs = flow_parameters(mu, lam_f, z[:, 0])
-        linv = _pp().inverse_influence(xs + 0 * z[:, 0])            # (B, 3, 3)
-        ln = (linv @ z[:, :, None])[..., 0]
+        ln = _pp().apply_inverse_influence(xs + 0 * z[:, 0], z)     # [L]^-1 nu
         sp, cp = table if table is not None else self.harmonics_table(psi_b)
         lw = load * w
         lx = lw @ self.x_aero
         forcing = np.stack([lw.sum(axis=(1, 2)), (lx * sp).sum(axis=1),
                             (lx * cp).sum(axis=1)], axis=1) / np.pi
-        vv = np.stack([vt + 0 * z[:, 0], v + 0 * z[:, 0], v + 0 * z[:, 0]], axis=1)
-        return self.minv * (forcing - vv * ln)
+        out = forcing - (v + 0 * z[:, 0])[:, None] * ln             # [V] = diag(V_T, V, V)
+        out[:, 0] -= (vt - v) * ln[:, 0]
+        return self.minv * out
 
 
 @dataclass(frozen=True)

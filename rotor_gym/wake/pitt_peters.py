@@ -111,3 +111,16 @@ def inverse_influence(x: np.ndarray) -> np.ndarray:
     out[..., 2, 0] = -k / det
     out[..., 2, 2] = a / det
     return out
+
+
+def apply_inverse_influence(x: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """L(X)^-1 nu for a batch without forming the matrices: x (B,), nu (B, 3) -> (B, 3).
+
+    Same closed form as :func:`inverse_influence` (complex-safe)."""
+    k = _K_COUPLING * x
+    xx = x * x
+    e = 2.0 * (1.0 - xx)
+    det = 0.5 * e + k * k
+    nu0, nus, nuc = nu[:, 0], nu[:, 1], nu[:, 2]
+    return np.stack([(e * nu0 + k * nuc) / det, nus / (2.0 * (1.0 + xx)),
+                     (0.5 * nuc - k * nu0) / det], axis=1)
