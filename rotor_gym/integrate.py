@@ -61,6 +61,9 @@ def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, method: str | Non
         k4 = rhs(psi + h, x + h * k3, u, sysm)
         return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     f = sysm.ifactor
+    if f is None:
+        raise ValueError("this RotorSystem was made with with_flight(..., "
+                         "integrating_factor=False) and cannot be integrated")
     ab, aw, eb, ew = f.a_blade, f.a_wake, f.e_blade, f.e_wake
 
     def nonlinear(p, y):
@@ -124,7 +127,8 @@ class TimeHistory:
         lam = np.asarray(sysm.uniform_inflow)
         if mu.ndim or lam.ndim:
             sysm = sysm.with_flight(np.tile(np.broadcast_to(mu, (bsz,)), n),
-                                    np.tile(np.broadcast_to(lam, (bsz,)), n))
+                                    np.tile(np.broadcast_to(lam, (bsz,)), n),
+                                    integrating_factor=False)
         hl = hub_loads(psi, self.x.reshape(n * bsz, ns), u, sysm)
         return HubLoads(*(a.reshape(n, bsz) for a in (hl.CT, hl.CH, hl.CY, hl.CQ, hl.CMx,
                                                       hl.CMy)))

@@ -113,14 +113,21 @@ class RotorSystem:
         """Integrator step h = 2 pi / numerics.steps_per_rev (rad of azimuth)."""
         return 2.0 * np.pi / self.config.numerics.steps_per_rev
 
-    def with_flight(self, advance_ratio: Any = None, uniform_inflow: Any = None) -> RotorSystem:
-        """A copy with another advance ratio and/or held uniform inflow (floats or (B,))."""
+    def with_flight(self, advance_ratio: Any = None, uniform_inflow: Any = None,
+                    integrating_factor: bool = True) -> RotorSystem:
+        """A copy with another advance ratio and/or held uniform inflow (floats or (B,)).
+
+        A new advance ratio rebuilds the integrator's wake factor (one matrix exponential per
+        distinct value, cached); pass ``integrating_factor=False`` for a system that is only
+        evaluated (loads, rhs), never integrated.
+        """
         out = dataclasses.replace(
             self,
             advance_ratio=self.advance_ratio if advance_ratio is None else advance_ratio,
             uniform_inflow=self.uniform_inflow if uniform_inflow is None else uniform_inflow)
         if advance_ratio is not None and self.wake.n_states:
-            out = dataclasses.replace(out, ifactor=_integrating_factor(out))
+            out = dataclasses.replace(
+                out, ifactor=_integrating_factor(out) if integrating_factor else None)
         return out
 
     @property

@@ -124,7 +124,8 @@ def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
     if mu.ndim or lam.ndim:
         s = sysm.with_flight(
             advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), n) if mu.ndim else None,
-            uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), n) if lam.ndim else None)
+            uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), n) if lam.ndim else None,
+            integrating_factor=False)
     hl = hub_loads(psi_flat, flat, uu, s).as_array()
     return hl.reshape(n, bsz, 6).mean(axis=0)
 
