@@ -6,10 +6,10 @@ the env's current state is from that periodic orbit at the env's azimuth, evalua
 errors of the periodic response with the env's definitions, and runs the Floquet analysis of
 all blade and wake states about it (``rotor_gym.floquet.floquet``).
 
-Uniform inflow model: the wind-tunnel trim of ``rotor_gym`` solves the held induced inflow from
-momentum theory at the thrust the controls produce, while the env holds it at the value of the
-TARGET thrust; the two coincide when the thrust is trimmed. ``uniform_inflow`` of the result
-gives both.
+Uniform inflow model: the periodic response is found with the induced inflow held where the
+env holds it (momentum theory at the TARGET thrust), so it is the orbit the env's own dynamics
+has; ``uniform_inflow`` of the result gives (env's held value, value used by the trim), which
+are equal. At a trimmed state that value is also the momentum inflow of the actual thrust.
 """
 
 from __future__ import annotations
@@ -157,11 +157,13 @@ def floquet_check(env: Any, index: int = 0, tolerance: float = 0.1,
         with np.errstate(all="ignore"):
             guess = propagate(s_i, x[None, :], u[None, :], core.azimuth(np.array([i])),
                               remaining * core.substeps)[0]
+    # the uniform model's induced inflow is held as the env holds it
+    held = float(core.lam[i]) if case.wake.model == "uniform" else None
     tr = None
     message = ""
     for x0 in ((guess if np.all(np.isfinite(guess)) else None), None):
         try:
-            tr = trim(sysm, mode="wind-tunnel", x0=x0, controls=u)
+            tr = trim(sysm, mode="wind-tunnel", x0=x0, controls=u, uniform_inflow=held)
             break
         except TrimError as err:
             message = str(err)

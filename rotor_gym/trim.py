@@ -152,8 +152,8 @@ def initial_guess(sysm: RotorSystem, mode: str) -> tuple[np.ndarray, float]:
     return u, lam_i
 
 
-def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=None
-         ) -> TrimResult:
+def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=None,
+         uniform_inflow: float | None = None) -> TrimResult:
     """Trim the rotor: periodic response and (propulsive mode) the trim controls.
 
     Parameters
@@ -161,6 +161,8 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
     case : configuration or rotor system; ``trim.*`` and ``flight.*`` set the problem.
     mode : "propulsive" or "wind-tunnel" (default ``trim.mode``).
     x0, controls : optional starting state (n_states,) and controls (4,) in rad.
+    uniform_inflow : uniform model only: hold the induced inflow lambda_i at this value
+        instead of solving it with momentum theory (e.g. the value an environment holds).
 
     Raises
     ------
@@ -177,7 +179,14 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
     u0, lam0 = initial_guess(sysm, mode)
     if controls is not None:
         u0 = np.asarray(controls, dtype=float).copy()
-    uniform = cfg.wake.model == "uniform"
+    uniform = cfg.wake.model == "uniform" and uniform_inflow is None
+    if uniform_inflow is not None:
+        if cfg.wake.model != "uniform":
+            raise ValueError("uniform_inflow applies to wake.model = 'uniform' only")
+        if not np.isfinite(uniform_inflow):
+            raise ValueError(f"uniform_inflow must be finite, got {uniform_inflow}")
+        sysm = sysm.with_flight(uniform_inflow=float(uniform_inflow))
+        lam0 = float(uniform_inflow)
     n = sysm.n_states
     if x0 is None:
         x0 = sysm.zero_state(1)[0]
@@ -213,7 +222,7 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
                 parts.append(np.stack([ct / sig - fl.thrust_level, prop / sig,
                                        loads[:, 4] / sig, loads[:, 5] / sig], axis=1))
             if uniform:
-                lam = mu * np.tan(u[:, 3]) + zz[:, -1]
+                lam = mu * np.tan(u[:, 3]) + zz[:, -1]  # momentum theory, lambda_i unknown
                 parts.append((zz[:, -1] - ct / (2 * np.sqrt(mu * mu + lam * lam + 1e-12)))
                              [:, None])
         return np.concatenate(parts, axis=1)

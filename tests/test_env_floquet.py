@@ -86,7 +86,7 @@ def test_floquet_check_result_and_uniform_inflow_note():
     assert res.state_distance > 0 and not res.trimmed
     assert set(res.trim_errors) == {"thrust", "roll_moment", "pitch_moment", "force_balance"}
     held, trimmed = res.uniform_inflow
-    assert held == pytest.approx(env.unwrapped.uniform_inflow) and trimmed > 0
+    assert held == pytest.approx(env.unwrapped.uniform_inflow) and trimmed == held
     d = res.as_dict()
     assert d["modes"] == res.table() and "lag1" in res.summary()
     with pytest.raises(KeyError):

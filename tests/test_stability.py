@@ -221,3 +221,14 @@ def test_floquet_of_wake_states_present():
     wake_modes = [m for m in fl.modes if m.dof == "wake"]
     assert len(wake_modes) >= 1 and fl.transition.shape[0] == 36 + n_wake
     assert all(m.real_part < 0 for m in wake_modes)
+
+
+def test_wind_tunnel_trim_with_held_uniform_inflow():
+    cfg = case(trim__mode="wind-tunnel", flight__collective=0.15, flight__advance_ratio=0.2)
+    tr = trim(cfg, uniform_inflow=0.03)
+    assert tr.uniform_inflow == 0.03 and tr.system.uniform_inflow == 0.03
+    x1 = propagate(tr.system, tr.state[None], tr.controls[None], 0.0,
+                   cfg.numerics.steps_per_rev)
+    assert np.max(np.abs(x1[0] - tr.state)) < 1e-7
+    with pytest.raises(ValueError, match="uniform_inflow"):
+        trim(case(wake__model="pitt-peters"), uniform_inflow=0.03)
