@@ -174,10 +174,13 @@ def main(argv: list[str] | None = None) -> int:
     registry._load_commands()
     parser = registry.build_parser()
     args = parser.parse_args(argv)
+    from .integrate import DivergenceError
+    from .trim import TrimError
+
     try:
         cfg = _case(args)
         out = registry.COMMANDS[args.command][0](args, cfg)
-    except (ConfigError, FileNotFoundError) as err:
+    except (ConfigError, FileNotFoundError, DivergenceError, TrimError) as err:
         print(f"rotor-gym {args.command}: error: {err}", file=sys.stderr)
         return 2
     if args.json:

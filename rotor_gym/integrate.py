@@ -20,7 +20,17 @@ from scipy.integrate import solve_ivp
 from .config import Config
 from .rotor import HubLoads, RotorSystem, build_rotor, hub_loads, rhs
 
-__all__ = ["step", "propagate", "simulate", "TimeHistory", "as_system"]
+__all__ = ["step", "propagate", "simulate", "TimeHistory", "as_system", "DivergenceError"]
+
+
+class DivergenceError(RuntimeError):
+    """A simulation produced a non-finite state. ``psi`` is the first azimuth (rad) with a
+    non-finite state; ``history`` holds the finite part of the time history."""
+
+    def __init__(self, message: str, psi: float, history: TimeHistory):
+        super().__init__(message)
+        self.psi = psi
+        self.history = history
 
 
 def as_system(case: Config | RotorSystem) -> RotorSystem:
@@ -159,6 +169,12 @@ def simulate(case: Config | RotorSystem, controls=None, x0=None, revolutions: fl
 
     The integrator is ``numerics.integrator``; "adaptive" uses scipy DOP853 with
     ``numerics.rtol`` and samples the solution at the fixed-step grid.
+
+    Raises
+    ------
+    DivergenceError
+        If the state becomes non-finite (never a silent NaN history); it carries the finite
+        part of the history and the azimuth of the first non-finite sample.
     """
     sysm = as_system(case)
     u = sysm.controls if controls is None else np.asarray(controls, dtype=float)
@@ -190,5 +206,14 @@ def simulate(case: Config | RotorSystem, controls=None, x0=None, revolutions: fl
             raise RuntimeError(f"adaptive integration failed: {sol.message}")
         traj = sol.y.T.reshape(n_steps + 1, bsz, ns)
     else:
-        traj = propagate(sysm, x, u, psi0, n_steps, record=True)
+        with np.errstate(all="ignore"):
+            traj = propagate(sysm, x, u, psi0, n_steps, record=True)
+    finite = np.isfinite(traj).all(axis=(1, 2))
+    if not finite.all():
+        k = int(np.argmin(finite))
+        part = TimeHistory(psi=psi[:k], x=traj[:k], controls=u, system=sysm)
+        raise DivergenceError(
+            f"simulation diverged: non-finite state at psi = {psi[k]:.4f} rad (revolution "
+            f"{(psi[k] - psi0) / (2 * np.pi):.2f}); controls (deg) "
+            f"{np.degrees(u).round(3).tolist()}", float(psi[k]), part)
     return TimeHistory(psi=psi, x=traj, controls=u, system=sysm)

@@ -138,3 +138,24 @@ def test_toml_case_and_cli_json(tmp_path, capsys):
     assert cli_main(["simulate", "--revolutions", "1", "--output", str(csv), "--json"]) == 0
     data = np.genfromtxt(csv, delimiter=",", names=True)
     assert data.shape[0] == 73 and "CT" in data.dtype.names
+
+
+def test_diverging_simulation_raises_with_history():
+    from rotor_gym.integrate import DivergenceError
+
+    cfg = case(blade__torsion_modes=0)
+    x0 = build_rotor(cfg).zero_state(1)
+    x0[0, 2] = 3.0                        # lag displacement of 3 R: no physical solution
+    with pytest.raises(DivergenceError, match="diverged") as info:
+        simulate(cfg, controls=[0.6, 0.5, -0.5, 0.3], x0=x0, revolutions=20)
+    err = info.value
+    assert np.isfinite(err.history.x).all() and err.psi > 0
+
+
+def test_largest_wake_runs():
+    """M = 15, S = 7 (217 wake states) builds and integrates a revolution, finite."""
+    cfg = case(wake__model="peters-he", wake__harmonics=15, wake__shape_functions=7,
+               flight__advance_ratio=0.3, blade__torsion_modes=0)
+    hist = simulate(cfg, controls=[0.2, 0.0, -0.05, 0.05], revolutions=1)
+    assert hist.x.shape[-1] == 24 + 217 and np.isfinite(hist.x).all()
+    assert 0 < hist.mean_loads()["CT"][0] < 0.02
