@@ -74,19 +74,31 @@ def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, method: str | Non
     if f is None:
         raise ValueError("this RotorSystem was made with with_flight(..., "
                          "integrating_factor=False) and cannot be integrated")
-    ab, aw, eb, ew = f.a_blade, f.a_wake, f.e_blade, f.e_wake
+    if f.e_full_t is not None:            # one matmul with the full block-diagonal matrices
+        at, et = f.a_full_t, f.e_full_t
 
-    def nonlinear(p, y):
-        return rhs(p, y, u, sysm) - _apply(ab, aw, y, sysm)
+        def lin_a(y):
+            return y @ at
 
-    k1 = nonlinear(psi, x)
-    ex = _apply(eb, ew, x, sysm)
-    k2 = nonlinear(psi + h / 2, _apply(eb, ew, x + h / 2 * k1, sysm))
-    k3 = nonlinear(psi + h / 2, ex + h / 2 * k2)
-    e2x = _apply(eb, ew, ex, sysm)
-    k4 = nonlinear(psi + h, e2x + h * _apply(eb, ew, k3, sysm))
-    inner = _apply(eb, ew, _apply(eb, ew, k1, sysm) + 2 * (k2 + k3), sysm)
-    return e2x + h / 6 * (inner + k4)
+        def lin_e(y):
+            return y @ et
+    else:                                 # a batch of wake factors (one per advance ratio)
+        def lin_a(y):
+            return _apply(f.a_blade, f.a_wake, y, sysm)
+
+        def lin_e(y):
+            return _apply(f.e_blade, f.e_wake, y, sysm)
+
+    k1 = rhs(psi, x, u, sysm) - lin_a(x)
+    ex = lin_e(x)
+    y2 = lin_e(x + (h / 2) * k1)
+    k2 = rhs(psi + h / 2, y2, u, sysm) - lin_a(y2)
+    y3 = ex + (h / 2) * k2
+    k3 = rhs(psi + h / 2, y3, u, sysm) - lin_a(y3)
+    e2x = lin_e(ex)
+    y4 = e2x + h * lin_e(k3)
+    k4 = rhs(psi + h, y4, u, sysm) - lin_a(y4)
+    return e2x + (h / 6) * (lin_e(lin_e(k1) + 2 * (k2 + k3)) + k4)
 
 
 def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_steps: int = 1,

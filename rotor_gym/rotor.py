@@ -71,6 +71,8 @@ class IntegratingFactor:
     a_wake: np.ndarray
     e_wake: np.ndarray
     step: float
+    a_full_t: np.ndarray | None = None    # transposed full-state matrices (unbatched wake)
+    e_full_t: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -264,8 +266,16 @@ def _integrating_factor(sysm: RotorSystem) -> IntegratingFactor:
     else:
         pairs = [_wake_factor(sysm, float(m), h) for m in mu]
         aw, ew = np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
-    return IntegratingFactor(a_blade=a0, e_blade=expm(a0 * h / 2.0), a_wake=aw, e_wake=ew,
-                             step=h)
+    e0 = expm(a0 * h / 2.0)
+    full_a = full_e = None
+    if aw.ndim == 2:
+        from scipy.linalg import block_diag
+
+        q = sysm.n_blades
+        full_a = np.ascontiguousarray(block_diag(*([a0] * q), aw).T)
+        full_e = np.ascontiguousarray(block_diag(*([e0] * q), ew).T)
+    return IntegratingFactor(a_blade=a0, e_blade=e0, a_wake=aw, e_wake=ew, step=h,
+                             a_full_t=full_a, e_full_t=full_e)
 
 
 def structural_stiffness(sysm: RotorSystem) -> np.ndarray:

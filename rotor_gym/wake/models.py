@@ -85,6 +85,10 @@ class UniformInflow:
         return np.zeros(0)
 
 
+_PP_HARMONIC = np.array([0.0, 1.0, 1.0])          # nu0, nus, nuc: cos(0), cos(psi - pi/2), cos psi
+_PP_PHASE = np.array([0.0, 0.5 * np.pi, 0.0])
+
+
 @dataclass(frozen=True)
 class PittPetersInflow:
     """Pitt-Peters dynamic inflow, states (nu0, nus, nuc):
@@ -97,13 +101,23 @@ class PittPetersInflow:
     x_aero: np.ndarray = field(default_factory=lambda: np.zeros(0))
     minv: np.ndarray = field(default_factory=lambda: 1.0 / np.diag(_pp().apparent_mass()))
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_radial_t", np.ascontiguousarray(self._radial.T))
+
     def harmonics_table(self, psi_b):
-        return np.sin(psi_b), np.cos(psi_b)
+        """(1, sin psi_q, cos psi_q) per blade: (B, Q, 3), the azimuthal parts of the states."""
+        return np.cos(psi_b[..., None] * _PP_HARMONIC - _PP_PHASE)
+
+    @property
+    def _radial(self) -> np.ndarray:
+        """Radial parts (1, x, x) at the aerodynamic points: (3, G)."""
+        x = self.x_aero
+        return np.stack([np.ones_like(x), x, x])
 
     def induced(self, z, psi_b, x, held, table=None):
-        sp, cp = table if table is not None else self.harmonics_table(psi_b)
-        lin = z[:, 1:2] * sp + z[:, 2:3] * cp
-        return z[:, 0, None, None] + lin[..., None] * x
+        table = self.harmonics_table(psi_b) if table is None else table
+        radial = self._radial if x is self.x_aero else np.stack([np.ones_like(x), x, x])
+        return (z[:, None, :] * table) @ radial
 
     def decay_operator(self, mu: float, lam_f: float, lam_m: float) -> np.ndarray:
         """-[M]^-1 [V] [L(X)]^-1: d z' / d z of the wake alone at a flow condition."""
@@ -120,11 +134,9 @@ class PittPetersInflow:
     def derivative(self, z, load, psi_b, w, mu, lam_f, held, table=None):
         _, vt, v, xs = flow_parameters(mu, lam_f, z[:, 0])
         ln = _pp().apply_inverse_influence(xs + 0 * z[:, 0], z)     # [L]^-1 nu
-        sp, cp = table if table is not None else self.harmonics_table(psi_b)
-        lw = load * w
-        lx = lw @ self.x_aero
-        forcing = np.stack([lw.sum(axis=(1, 2)), (lx * sp).sum(axis=1),
-                            (lx * cp).sum(axis=1)], axis=1) / np.pi
+        table = self.harmonics_table(psi_b) if table is None else table
+        # {C_T, C_s, C_c} = (1/pi) sum_q int Lbar {1, x sin psi_q, x cos psi_q} dx
+        forcing = ((load * w) @ self._radial_t * table).sum(axis=1) / np.pi
         out = forcing - (v + 0 * z[:, 0])[:, None] * ln             # [V] = diag(V_T, V, V)
         out[:, 0] -= (vt - v) * ln[:, 0]
         return self.minv * out

@@ -122,5 +122,8 @@ def apply_inverse_influence(x: np.ndarray, nu: np.ndarray) -> np.ndarray:
     e = 2.0 * (1.0 - xx)
     det = 0.5 * e + k * k
     nu0, nus, nuc = nu[:, 0], nu[:, 1], nu[:, 2]
-    return np.stack([(e * nu0 + k * nuc) / det, nus / (2.0 * (1.0 + xx)),
-                     (0.5 * nuc - k * nu0) / det], axis=1)
+    out = np.empty(nu.shape, dtype=np.result_type(nu, x))
+    out[:, 0] = (e * nu0 + k * nuc) / det
+    out[:, 1] = nus / (2.0 * (1.0 + xx))
+    out[:, 2] = (0.5 * nuc - k * nu0) / det
+    return out
