@@ -159,3 +159,24 @@ def test_largest_wake_runs():
     hist = simulate(cfg, controls=[0.2, 0.0, -0.05, 0.05], revolutions=1)
     assert hist.x.shape[-1] == 24 + 217 and np.isfinite(hist.x).all()
     assert 0 < hist.mean_loads()["CT"][0] < 0.02
+
+
+@pytest.mark.parametrize("wake", ["uniform", "peters-he"])
+def test_lawson_integrator_converges_to_adaptive_reference(wake):
+    """The fixed-step integrating-factor RK4 against scipy's DOP853 at rtol 1e-11 (an
+    independent integrator): error O(h^4), small at the default 72 steps/rev."""
+    ov = {"wake.model": wake, "wake.harmonics": 3, "wake.shape_functions": 2,
+          "flight.advance_ratio": 0.4}
+    sysm = build_rotor(load_config(overrides=ov))
+    x0 = sysm.zero_state(1)
+    x0[0, sysm.n_blade_states:] = sysm.wake.guess(0.03)
+    u = [0.27, 0.05, -0.2, 0.13]
+    ref = simulate(load_config(overrides={**ov, "numerics.integrator": "adaptive",
+                                          "numerics.rtol": 1e-11}),
+                   controls=u, x0=x0, revolutions=2).x[-1, 0]
+    errs = []
+    for spr in (36, 72):
+        x = simulate(load_config(overrides={**ov, "numerics.steps_per_rev": spr}),
+                     controls=u, x0=x0, revolutions=2).x[-1, 0]
+        errs.append(np.abs(x - ref).max() / np.abs(ref).max())
+    assert errs[1] < 5e-4 and errs[1] < errs[0] / 8        # ~ h^4 convergence
