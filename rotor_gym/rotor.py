@@ -196,12 +196,16 @@ def build_rotor(cfg: Config) -> RotorSystem:
             sl[a] = sl[s_]
     ws, wa = b.quad_s.w, b.quad_a.w
     # generalized-force projection: force fields -> modal forces (one matmul)
-    P, sl_f = _assemble([
-        ("f_w", F(b.W_s * ws)), ("f_v", L(b.V_s * ws)), ("f_phi", T(b.T_s * ws)),
-        ("a_w", F(b.Wp_s * ws)), ("a_v", L(b.Vp_s * ws)),
-        ("m_w", F(b.W_curv * b.b_w)), ("m_v", L(b.V_curv * b.b_w)), ("m_phi", T(b.T_b * b.b_w)),
-        ("gj", T(b.T_stiff * b.t_w)),
-        ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa)), ("Ma", T(b.T_a * wa))])
+    # (the flap inertia field exists only with precone, the pitching moment only with C_m0)
+    precone, moment = rc.precone != 0.0, rc.moment_coefficient != 0.0
+    P, sl_f = _assemble(
+        [("f_w", F(b.W_s * ws))] * precone
+        + [("f_v", L(b.V_s * ws)), ("f_phi", T(b.T_s * ws)),
+           ("a_w", F(b.Wp_s * ws)), ("a_v", L(b.Vp_s * ws)),
+           ("m_w", F(b.W_curv * b.b_w)), ("m_v", L(b.V_curv * b.b_w)),
+           ("m_phi", T(b.T_b * b.b_w)), ("gj", T(b.T_stiff * b.t_w)),
+           ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa))]
+        + [("Ma", T(b.T_a * wa))] * moment)
     sl["f"] = sl_f
     x_a = b.quad_a.x
     wake = make_inflow(cfg.wake.model, cfg.wake.harmonics, cfg.wake.shape_functions, x_a)
@@ -261,8 +265,8 @@ def _integrating_factor(sysm: RotorSystem) -> IntegratingFactor:
     mu = np.asarray(sysm.advance_ratio, dtype=float)
     if sysm.wake.n_states == 0:
         aw = ew = np.zeros((0, 0))
-    elif mu.ndim == 0:
-        aw, ew = _wake_factor(sysm, float(mu), h)
+    elif mu.ndim == 0 or np.all(mu == mu.flat[0]):     # one flight condition for the batch
+        aw, ew = _wake_factor(sysm, float(mu.flat[0]), h)
     else:
         pairs = [_wake_factor(sysm, float(m), h) for m in mu]
         aw, ew = np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
@@ -324,11 +328,10 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
     tail_vd = (vd_s @ sysm.ws)[..., None] - vd_s @ sysm.run_s       # int_x^1 dv/dpsi
     axial = -b.tension - (2.0 * cb) * tail_vd                        # int_x^1 a_1 (2nd order)
     f_v = v_s - (2.0 * cb) * u_dot
+    fields = []
     if sb != 0.0:
         f_v = f_v + (2.0 * sb) * wd_s
-        f_w = (sb * sb) * w_s - (2.0 * sb) * vd_s - (cb * sb) * xs
-    else:
-        f_w = np.zeros_like(w_s)
+        fields.append((sb * sb) * w_s - (2.0 * sb) * vd_s - (cb * sb) * xs)     # flap
     # section angles: pitch theta_tot = theta_control + theta_tw x + phi; bending principal
     # axes at R theta_control + theta_tw x + phi
     th_tot = th_ctrl[..., None] + rc.twist * xs + phi_s
@@ -352,7 +355,7 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
     m_v = en * s - ec * c
     m_phi = (ef - el) * kap_n * kap_c
     gj = (-b.k_torsion) * g("phip")
-    fields = [f_w, f_v, f_phi, axial * g("wp_s"), axial * g("vp_s"), m_w, m_v, m_phi, gj]
+    fields += [f_v, f_phi, axial * g("wp_s"), axial * g("vp_s"), m_w, m_v, m_phi, gj]
     loads = None
     load_wake = None
     if aero:
@@ -385,11 +388,9 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
         cd = rc.drag_coefficient
         f2 = -ks * (cl * up + cd * ut)      # in-plane, toward the leading edge
         f3 = ks * (cl * ut - cd * up)       # normal to the blade, up
+        fields += [f3, f2]
         if rc.moment_coefficient != 0.0:
-            ma = (sysm.k_aero * rc.chord * rc.moment_coefficient) * u2
-        else:
-            ma = np.zeros_like(f3)
-        fields += [f3, f2, ma]
+            fields.append((sysm.k_aero * rc.chord * rc.moment_coefficient) * u2)
         load_wake = (sysm.load_to_wake * cb) * f3
         if want_loads:
             loads = {"f2": f2, "f3": f3, "vp_a": vp_a, "wp_a": wp_a, "v_a": v_a, "w_a": w_a,
@@ -399,7 +400,7 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
                      - np.arctan2(up.real, ut.real)}
     else:
         zero = np.zeros(xb.shape[:-1] + (b.quad_a.x.size,))
-        fields += [zero, zero, zero]
+        fields += [zero, zero] + [zero] * (rc.moment_coefficient != 0.0)
     force = np.concatenate(fields, axis=-1) @ sysm.P
     qd = xb[..., sysm.n_modes:]
     if sysm.config.blade.structural_damping:

@@ -66,7 +66,8 @@ def test_momentum_inflow_closed_form():
 def test_blade_symmetry(wake, rng):
     """rhs(psi + 2 pi / Q, P x) = P rhs(psi, x) for the cyclic blade permutation P."""
     cfg = case(wake__model=wake, wake__harmonics=3, wake__shape_functions=2,
-               flight__advance_ratio=0.3, rotor__precone=0.02, rotor__twist=-0.1)
+               flight__advance_ratio=0.3, rotor__precone=0.02, rotor__twist=-0.1,
+               rotor__moment_coefficient=-0.01)
     sysm = build_rotor(cfg)
     x = rng.normal(size=(2, sysm.n_states)) * 0.02
     u = np.array([[0.15, 0.02, -0.04, 0.05]] * 2)
