@@ -26,7 +26,7 @@ from gymnasium import spaces
 from rotor_gym import Config, build_rotor, load_config
 from rotor_gym.integrate import propagate
 from rotor_gym.rotor import CONTROL_NAMES, LOAD_NAMES, RotorSystem, hub_loads, momentum_inflow
-from rotor_gym.trim import initial_guess
+from rotor_gym.trim import initial_guess, mean_hub_loads
 
 __all__ = [
     "RotorFLTEnv",
@@ -335,19 +335,9 @@ class RotorFLTCore:
 
     def mean_loads(self, traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
                    sysm: RotorSystem) -> np.ndarray:
-        """Hub loads (B, 6) averaged over the samples 0..N-1 of traj (N + 1, B, n), as
-        ``rotor_gym.trim.mean_hub_loads`` (rectangle rule), calling ``hub_loads`` on all
-        samples at once. The per-sample flight condition is set with ``dataclasses.replace``:
-        ``mean_hub_loads`` goes through ``with_flight``, which (since the wake's integrating
-        factor) builds an (N B, n_w, n_w) factor stack that loads never use."""
-        n, bsz, ns = traj.shape
-        n -= 1
-        flat = sysm if np.ndim(sysm.advance_ratio) == 0 else dataclasses.replace(
-            sysm, advance_ratio=np.tile(sysm.advance_ratio, n),
-            uniform_inflow=np.tile(np.broadcast_to(sysm.uniform_inflow, (bsz,)), n))
-        hl = hub_loads(psi[:-1].reshape(n * bsz), traj[:-1].reshape(n * bsz, ns),
-                       np.tile(u, (n, 1)), flat).as_array()
-        return hl.reshape(n, bsz, 6).mean(axis=0)
+        """Hub loads (B, 6) averaged over the samples 0..N-1 of traj (N + 1, B, n):
+        ``rotor_gym.trim.mean_hub_loads`` (rectangle rule, as trim uses)."""
+        return mean_hub_loads(traj, psi, u, sysm)
 
     def azimuth(self, idx: np.ndarray) -> np.ndarray:
         """Azimuth of blade 1 (rad, in [0, 2 pi)) of the rotors ``idx``."""

@@ -104,6 +104,9 @@ def blade_permutation(x: np.ndarray, sysm: RotorSystem, shift: int = 1) -> np.nd
     return np.concatenate([rolled, x[..., nb:]], axis=-1)
 
 
+_LOAD_CHUNK = 2048        # rows per hub-load evaluation in mean_hub_loads
+
+
 def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
                    sysm: RotorSystem) -> np.ndarray:
     """Hub loads averaged over a recorded period, batched.
@@ -115,19 +118,24 @@ def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
     """
     n, bsz, ns = traj.shape
     n -= 1
-    flat = traj[:-1].reshape(n * bsz, ns)
-    uu = np.tile(u, (n, 1))
     psi = np.asarray(psi, dtype=float)
-    psi_flat = np.repeat(psi[:-1], bsz) if psi.ndim == 1 else psi[:-1].reshape(n * bsz)
+    psi = np.broadcast_to(psi[:, None] if psi.ndim == 1 else psi, (n + 1, bsz))
     mu, lam = np.asarray(sysm.advance_ratio), np.asarray(sysm.uniform_inflow)
-    s = sysm
-    if mu.ndim or lam.ndim:
-        s = sysm.with_flight(
-            advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), n) if mu.ndim else None,
-            uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), n) if lam.ndim else None,
-            integrating_factor=False)
-    hl = hub_loads(psi_flat, flat, uu, s).as_array()
-    return hl.reshape(n, bsz, 6).mean(axis=0)
+    total = np.zeros((bsz, 6), dtype=np.result_type(traj, u))
+    per = max(1, _LOAD_CHUNK // bsz)               # samples per call (bounded memory)
+    for k0 in range(0, n, per):
+        k1 = min(n, k0 + per)
+        m = k1 - k0
+        s = sysm
+        if mu.ndim or lam.ndim:
+            s = sysm.with_flight(
+                advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), m) if mu.ndim else None,
+                uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), m) if lam.ndim else None,
+                integrating_factor=False)
+        hl = hub_loads(psi[k0:k1].reshape(m * bsz), traj[k0:k1].reshape(m * bsz, ns),
+                       np.tile(u, (m, 1)), s).as_array()
+        total = total + hl.reshape(m, bsz, 6).sum(axis=0)
+    return total / n
 
 
 def initial_guess(sysm: RotorSystem, mode: str) -> tuple[np.ndarray, float]:
