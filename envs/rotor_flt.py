@@ -148,6 +148,14 @@ def _sample(rng: np.random.Generator, spec: float | tuple[float, float]) -> floa
     return float(rng.uniform(spec[0], spec[1])) if isinstance(spec, tuple) else float(spec)
 
 
+def check_render_mode(render_mode: str | None) -> str | None:
+    """``render_mode`` of the single and vector env: None or one of RENDER_MODES."""
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, "
+                         f"got {render_mode!r}")
+    return render_mode
+
+
 class RotorFLTCore:
     """Batched step logic of RotorFLT-v0 for ``n_envs`` rotors (see :class:`RotorFLTEnv` for
     the meaning of every keyword). Per-rotor arrays: ``x`` states (N, n_states), ``u``
@@ -706,23 +714,11 @@ class RotorFLTEnv(gym.Env):
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 4}
 
     def __init__(self, config: Config | str | Path | Mapping | None = None,
-                 steps_per_revolution: int = 1, controls: Sequence[str] = DEFAULT_CONTROLS,
-                 action_mode: str = "absolute", observe_loads: bool = False,
-                 observe_controls: bool | None = None, observe_flight: bool = False,
-                 reward_weights: Mapping[str, float] | None = None,
-                 advance_ratio: float | tuple[float, float] | None = None,
-                 thrust_level: float | tuple[float, float] | None = None,
-                 perturbation: float = 0.1, render_mode: str | None = None) -> None:
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, "
-                             f"got {render_mode!r}")
-        self.render_mode = render_mode
-        self.core = RotorFLTCore(
-            1, config=config, steps_per_revolution=steps_per_revolution, controls=controls,
-            action_mode=action_mode, observe_loads=observe_loads,
-            observe_controls=observe_controls, observe_flight=observe_flight,
-            reward_weights=reward_weights, advance_ratio=advance_ratio,
-            thrust_level=thrust_level, perturbation=perturbation)
+                 render_mode: str | None = None, **options: Any) -> None:
+        """Keywords as listed under Arguments; all but ``render_mode`` go to
+        :class:`RotorFLTCore`, which validates them (an unknown one raises TypeError)."""
+        self.render_mode = check_render_mode(render_mode)
+        self.core = RotorFLTCore(1, config=config, **options)
         self.action_space = spaces.Box(-1.0, 1.0, (len(self.core.controls),), np.float32)
         self.observation_space = spaces.Box(self.core.obs_low, self.core.obs_high,
                                             dtype=np.float32)

@@ -39,7 +39,7 @@ from gymnasium.vector.utils import batch_space
 
 from rotor_gym import Config
 
-from .rotor_flt import DEFAULT_CONTROLS, RENDER_MODES, RotorFLTCore
+from .rotor_flt import RENDER_MODES, RotorFLTCore, check_render_mode
 
 __all__ = ["RotorFLTVectorEnv"]
 
@@ -65,13 +65,9 @@ class RotorFLTVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = 200,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  config: Config | str | Path | Mapping | None = None,
-                 steps_per_revolution: int = 1, controls: Sequence[str] = DEFAULT_CONTROLS,
-                 action_mode: str = "absolute", observe_loads: bool = False,
-                 observe_controls: bool | None = None, observe_flight: bool = False,
-                 reward_weights: Mapping[str, float] | None = None,
-                 advance_ratio: float | tuple[float, float] | None = None,
-                 thrust_level: float | tuple[float, float] | None = None,
-                 perturbation: float = 0.1, render_mode: str | None = None) -> None:
+                 render_mode: str | None = None, **options: Any) -> None:
+        """``num_envs``, the time limit ``max_episode_steps`` and ``autoreset_mode``, then the
+        keywords of :class:`~envs.rotor_flt.RotorFLTEnv` (passed to the shared core)."""
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
@@ -80,20 +76,13 @@ class RotorFLTVectorEnv(VectorEnv):
                 or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps must be None or an integer >= 1, "
                              f"got {max_episode_steps!r}")
-        if render_mode is not None and render_mode not in RENDER_MODES:
-            raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, "
-                             f"got {render_mode!r}")
+        check_render_mode(render_mode)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self.render_mode = render_mode
-        self.core = RotorFLTCore(
-            self.num_envs, config=config, steps_per_revolution=steps_per_revolution,
-            controls=controls, action_mode=action_mode, observe_loads=observe_loads,
-            observe_controls=observe_controls, observe_flight=observe_flight,
-            reward_weights=reward_weights, advance_ratio=advance_ratio,
-            thrust_level=thrust_level, perturbation=perturbation)
+        self.core = RotorFLTCore(self.num_envs, config=config, **options)
         self.single_action_space = spaces.Box(-1.0, 1.0, (len(self.core.controls),),
                                               np.float32)
         self.single_observation_space = spaces.Box(self.core.obs_low, self.core.obs_high,
