@@ -95,9 +95,13 @@ class RotorSystem:
     state_labels: tuple[str, ...]
     advance_ratio: Any
     uniform_inflow: Any
-    # precomputed matrices
+    # precomputed matrices: fields and linear forces from one blade's state in one product,
+    # (B, Q, 2n) @ S_lin = [fields at the points (S columns) | linear modal forces (n)]
     S: np.ndarray
+    S_lin: np.ndarray
     P: np.ndarray
+    force0: np.ndarray
+    c_theta: np.ndarray
     run_s: np.ndarray
     ws: np.ndarray
     sl: dict
@@ -195,17 +199,41 @@ def build_rotor(cfg: Config) -> RotorSystem:
                       ("phi_a", "phi_s"), ("wd_a", "wd_s"), ("vd_a", "vd_s")):
             sl[a] = sl[s_]
     ws, wa = b.quad_s.w, b.quad_a.w
-    # generalized-force projection: force fields -> modal forces (one matmul)
-    # (the flap inertia field exists only with precone, the pitching moment only with C_m0)
-    precone, moment = rc.precone != 0.0, rc.moment_coefficient != 0.0
+    cb, sb = np.cos(rc.precone), np.sin(rc.precone)
+    e_mean, e_diff = (b.k_flap + b.k_lag) / 2.0, (b.k_lag - b.k_flap) / 2.0
+    # Generalized-force projections (modal force = field @ P). The fields computed at run time
+    # are the nonlinear or time-varying ones; their constant factors are folded in here:
+    #   f_v  <- u_dot            (-2 cos(beta_p) u_dot: Coriolis from foreshortening)
+    #   f_phi <- sin 2 theta     (-k_m^2 cos^2(beta_p) sin(theta) cos(theta): propeller moment)
+    #   a_w, a_v <- tail * w', v'  (-2 cos(beta_p) int_x^1 v_dot: Coriolis in the tension)
+    #   m_w <- p = k_w cos 2th - k_v sin 2th, m_v <- r = k_v cos 2th + k_w sin 2th,
+    #   m_phi <- k_v p + k_w r   (pitch-dependent part of the bending energy, dE = (EI_lag -
+    #   EI_flap) / 2; the mean part (EI_flap + EI_lag) / 2 is linear and sits in S_lin)
+    #   F3, F2, Ma <- section aerodynamic loads.
+    moment = rc.moment_coefficient != 0.0
     P, sl_f = _assemble(
-        [("f_w", F(b.W_s * ws))] * precone
-        + [("f_v", L(b.V_s * ws)), ("f_phi", T(b.T_s * ws)),
-           ("a_w", F(b.Wp_s * ws)), ("a_v", L(b.Vp_s * ws)),
-           ("m_w", F(b.W_curv * b.b_w)), ("m_v", L(b.V_curv * b.b_w)),
-           ("m_phi", T(b.T_b * b.b_w)), ("gj", T(b.T_stiff * b.t_w)),
-           ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa))]
+        [("f_v", L(-2.0 * cb * b.V_s * ws)), ("f_phi", T(-0.5 * b.km2 * cb * cb * b.T_s * ws)),
+         ("a_w", F(-2.0 * cb * b.Wp_s * ws)), ("a_v", L(-2.0 * cb * b.Vp_s * ws)),
+         ("m_w", F(e_diff * b.W_curv * b.b_w)), ("m_v", L(-e_diff * b.V_curv * b.b_w)),
+         ("m_phi", T(-e_diff * b.T_b * b.b_w)),
+         ("F3", F(b.W_a * wa)), ("F2", L(b.V_a * wa))]
         + [("Ma", T(b.T_a * wa))] * moment)
+    # Linear modal forces (per unit state): in-plane centrifugal softening +v, centrifugal
+    # stiffening -T w', -T v', mean bending -E_mean (w'', v''), torsion -GJ phi', precone
+    # terms sin^2(beta_p) w - 2 sin(beta_p) v_dot (flap) and 2 sin(beta_p) w_dot (lag).
+    def lin(col: str, coef, rows: np.ndarray) -> np.ndarray:
+        return S[:, sl[col]] @ (np.asarray(coef) * rows.T).T
+
+    v_rows, w_rows = L(b.V_s * ws).T, F(b.W_s * ws).T
+    k_lin = (lin("v_s", 1.0, v_rows) + lin("wp_s", -b.tension, F(b.Wp_s * ws).T)
+             + lin("vp_s", -b.tension, L(b.Vp_s * ws).T)
+             + lin("kw", -e_mean, F(b.W_curv * b.b_w).T)
+             + lin("kv", -e_mean, L(b.V_curv * b.b_w).T)
+             + lin("phip", -b.k_torsion, T(b.T_stiff * b.t_w).T)
+             + lin("w_s", sb * sb, w_rows) + lin("vd_s", -2.0 * sb, w_rows)
+             + lin("wd_s", 2.0 * sb, v_rows))
+    force0 = -(cb * sb) * (b.quad_s.x @ w_rows)          # precone: -x sin cos (static)
+    c_theta = b.km2 * T(b.T_s * ws).sum(axis=1)          # k_m^2 int Theta_i (pitch inertia)
     sl["f"] = sl_f
     x_a = b.quad_a.x
     wake = make_inflow(cfg.wake.model, cfg.wake.harmonics, cfg.wake.shape_functions, x_a)
@@ -222,7 +250,8 @@ def build_rotor(cfg: Config) -> RotorSystem:
         config=cfg, blade=b, wake=wake, n_blades=Q, n_modes=n, n_blade_states=nbs,
         n_states=nbs + wake.n_states, blade_psi=2.0 * np.pi * np.arange(Q) / Q,
         state_labels=tuple(labels), advance_ratio=cfg.flight.advance_ratio,
-        uniform_inflow=lam_i, S=S, P=np.ascontiguousarray(P.T),
+        uniform_inflow=lam_i, S=S, S_lin=np.concatenate([S, k_lin], axis=1),
+        P=np.ascontiguousarray(P.T), force0=force0, c_theta=c_theta,
         run_s=np.ascontiguousarray(running_integral_matrix(b.quad_s, b.quad_s.x).T), ws=ws,
         sl=sl, damping=np.zeros(n), minv=1.0 / b.mass,
         k_aero=rc.lock_number / (6.0 * rc.lift_slope),
@@ -232,7 +261,10 @@ def build_rotor(cfg: Config) -> RotorSystem:
     # structural damping: 2 zeta omega_i m_i on each mode, omega_i from the diagonal stiffness
     kdiag = np.diag(structural_stiffness(sysm))
     damping = 2.0 * cfg.blade.structural_damping * np.sqrt(np.maximum(kdiag, 0.0) * b.mass)
-    sysm = dataclasses.replace(sysm, damping=damping)
+    k_lin = k_lin.copy()
+    k_lin[n:] -= np.diag(damping)                         # -C dq/dpsi
+    sysm = dataclasses.replace(sysm, damping=damping,
+                               S_lin=np.concatenate([S, k_lin], axis=1))
     return dataclasses.replace(sysm, ifactor=_integrating_factor(sysm))
 
 
@@ -311,51 +343,40 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
     """Modal accelerations of every blade, the wake loading, and optionally section loads.
 
     psi_b (B, Q) blade azimuths; xb (B, Q, 2n) blade states (q, dq/dpsi); u (B, 4).
+    The linear structural forces come out of the same product as the fields (``S_lin``); the
+    nonlinear and time-varying fields below are projected with ``P`` (factors folded in).
     """
     cfg, b, sl = sysm.config, sysm.blade, sysm.sl
     rc = cfg.rotor
     cb, sb = np.cos(rc.precone), np.sin(rc.precone)
-    f = xb @ sysm.S
+    f = xb @ sysm.S_lin
+    ns = sysm.S.shape[1]
     g = lambda name: f[..., sl[name]]  # noqa: E731
     cpsi, spsi = np.cos(psi_b), np.sin(psi_b)
     cyc = u[:, 1:2] * cpsi + u[:, 2:3] * spsi
     th_ctrl = u[:, 0:1] + cyc                                        # (B, Q)
     xs = b.quad_s.x
-    # --- inertia in the rotating, preconed frame (absolute acceleration of the elastic axis)
-    w_s, v_s, vd_s, wd_s, phi_s = g("w_s"), g("v_s"), g("vd_s"), g("wd_s"), g("phi_s")
+    # --- nonlinear inertia: foreshortening rate u_dot = -int_0^x (v' v_dot' + w' w_dot') and
+    # the Coriolis part of the tension, int_x^1 v_dot
+    vd_s = g("vd_s")
     integrand = g("vp_s") * g("vpd_s") + g("wp_s") * g("wpd_s")
-    u_dot = -(integrand @ sysm.run_s)                                # foreshortening rate
-    tail_vd = (vd_s @ sysm.ws)[..., None] - vd_s @ sysm.run_s       # int_x^1 dv/dpsi
-    axial = -b.tension - (2.0 * cb) * tail_vd                        # int_x^1 a_1 (2nd order)
-    f_v = v_s - (2.0 * cb) * u_dot
-    fields = []
-    if sb != 0.0:
-        f_v = f_v + (2.0 * sb) * wd_s
-        fields.append((sb * sb) * w_s - (2.0 * sb) * vd_s - (cb * sb) * xs)     # flap
-    # section angles: pitch theta_tot = theta_control + theta_tw x + phi; bending principal
-    # axes at R theta_control + theta_tw x + phi
-    th_tot = th_ctrl[..., None] + rc.twist * xs + phi_s
+    u_dot = -(integrand @ sysm.run_s)
+    tail_vd = (vd_s @ sysm.ws)[..., None] - vd_s @ sysm.run_s
+    # --- section angles (double angles only): pitch theta = theta_control + theta_tw x + phi,
+    # bending principal axes at R theta_control + theta_tw x + phi
+    th2 = 2.0 * (th_ctrl[..., None] + rc.twist * xs + g("phi_s"))
+    s2, c2 = np.sin(th2), np.cos(th2)
     if sysm.shared_angles:
-        c, s = np.cos(th_tot), np.sin(th_tot)
-        s2 = 2.0 * s * c
-        c2 = c * c - s * s
-        s2_s = s2
+        s2_b, c2_b = s2, c2
     else:
-        s2_s = np.sin(2.0 * th_tot)
-        th_b = cfg.blade.coupling * th_ctrl[..., None] + rc.twist * b.b_x + g("phi_b")
-        c, s = np.cos(th_b), np.sin(th_b)
-    # torsional inertia with the propeller moment (k_m^2 [theta'' + cos^2 beta_p sin cos])
-    f_phi = (-b.km2) * (-cyc[..., None] + (0.5 * cb * cb) * s2_s)
+        th2_b = 2.0 * (cfg.blade.coupling * th_ctrl[..., None] + rc.twist * b.b_x
+                       + g("phi_b"))
+        s2_b, c2_b = np.sin(th2_b), np.cos(th2_b)
     kw, kv = g("kw"), g("kv")
-    kap_n = kw * c - kv * s           # flapwise curvature (about the chord line), EI_flap
-    kap_c = kv * c + kw * s           # chordwise curvature, EI_lag
-    ef, el = b.k_flap, b.k_lag
-    en, ec = ef * kap_n, el * kap_c
-    m_w = -(en * c + ec * s)
-    m_v = en * s - ec * c
-    m_phi = (ef - el) * kap_n * kap_c
-    gj = (-b.k_torsion) * g("phip")
-    fields += [f_v, f_phi, axial * g("wp_s"), axial * g("vp_s"), m_w, m_v, m_phi, gj]
+    p_b = kw * c2_b - kv * s2_b
+    r_b = kv * c2_b + kw * s2_b
+    fields = [u_dot, s2, tail_vd * g("wp_s"), tail_vd * g("vp_s"), p_b, r_b,
+              kv * p_b + kw * r_b]
     loads = None
     load_wake = None
     if aero:
@@ -377,8 +398,8 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
             ut = ut - sb * w_a
             up = up + sb * (v_a + mu_c)
         if not sysm.shared_angles:
-            th_a = th_ctrl[..., None] + rc.twist * x_a + g("phi_a")
-            s2, c2 = np.sin(2.0 * th_a), np.cos(2.0 * th_a)
+            th2_a = 2.0 * (th_ctrl[..., None] + rc.twist * x_a + g("phi_a"))
+            s2, c2 = np.sin(th2_a), np.cos(th2_a)
         ut2, up2 = ut * ut, up * up
         u2 = ut2 + up2
         speed = np.sqrt(u2) if rc.reverse_flow else ut
@@ -393,18 +414,20 @@ def _blade_accel(psi_b, xb, u, sysm: RotorSystem, aero: bool = True, z=None,
             fields.append((sysm.k_aero * rc.chord * rc.moment_coefficient) * u2)
         load_wake = (sysm.load_to_wake * cb) * f3
         if want_loads:
+            th_a = (th_ctrl[..., None] + rc.twist * x_a + g("phi_a")).real
             loads = {"f2": f2, "f3": f3, "vp_a": vp_a, "wp_a": wp_a, "v_a": v_a, "w_a": w_a,
-                     "u_dot": u_dot, "v_s": v_s, "w_s": w_s, "vd_s": vd_s, "wd_s": wd_s,
-                     "lam": lam + 0 * ut, "ut": ut, "up": up,
-                     "alpha": (th_tot if sysm.shared_angles else th_a)
-                     - np.arctan2(up.real, ut.real)}
+                     "u_dot": u_dot, "v_s": g("v_s"), "w_s": g("w_s"), "vd_s": vd_s,
+                     "wd_s": g("wd_s"), "lam": lam + 0 * ut, "ut": ut, "up": up,
+                     "alpha": th_a - np.arctan2(up.real, ut.real)}
     else:
         zero = np.zeros(xb.shape[:-1] + (b.quad_a.x.size,))
         fields += [zero, zero] + [zero] * (rc.moment_coefficient != 0.0)
-    force = np.concatenate(fields, axis=-1) @ sysm.P
-    qd = xb[..., sysm.n_modes:]
-    if sysm.config.blade.structural_damping:
-        force = force - sysm.damping * qd
+    # modal forces: linear part + pitch-inertia forcing + static precone + nonlinear fields
+    force = f[..., ns:] + np.concatenate(fields, axis=-1) @ sysm.P
+    if b.n_torsion:
+        force = force + cyc[..., None] * sysm.c_theta
+    if sb != 0.0:
+        force = force + sysm.force0
     qdd = force * sysm.minv
     return qdd, load_wake, loads
 
