@@ -184,7 +184,8 @@ class PetersHeInflow:
                    n_states=peters_he.state_count(m, s),
                    labels=tuple(peters_he.state_labels(m, s)), n_cos=(m + 1) * s,
                    r_idx=r, phi_a=phi, kinv=1.0 / kdiag, tau_scale=scale, is_sine=is_sine,
-                   phase=np.where(is_sine, np.pi / 2, 0.0), phi_t=np.ascontiguousarray(phi.T),
+                   phase=np.where(is_sine, np.pi / 2, 0.0),
+                   phi_t=np.ascontiguousarray(phi.T * (0.5 * scale / kdiag)),
                    inverse=peters_he.InverseInfluence(m, s))
 
     def harmonics_table(self, psi_b):
@@ -225,14 +226,13 @@ class PetersHeInflow:
     def derivative(self, z, load, psi_b, w, mu, lam_f, held, table=None):
         _, vt, v, xs = flow_parameters(mu, lam_f, np.sqrt(3.0) * z[:, 0])
         table = self.harmonics_table(psi_b) if table is None else table
-        proj = (load * w) @ self.phi_t                           # (B, Q, n)
-        tau = (proj * table).sum(axis=1) * self.tau_scale        # tau^c, tau^s
-        nc = self.n_cos
-        lc, ls = self.inverse.apply(xs + 0 * z[:, 0], z[:, :nc], z[:, nc:])
-        lz = np.concatenate([lc, ls], axis=1)                    # [L]^-1 alpha
-        out = 0.5 * tau - (v + 0 * z[:, 0])[:, None] * lz        # [V] = V ...
-        out[:, 0] -= (vt - v) * lz[:, 0]                         # ... and V_T on alpha_1^0
-        return self.kinv * out
+        # [K]^-1 tau / 2 with tau^c, tau^s = sum_q int Lbar phi {cos, sin}(r psi_q) / (2 pi, pi)
+        # (all constant factors are in phi_t)
+        tau = (((load * w) @ self.phi_t) * table).sum(axis=1)
+        lz = self.inverse.apply_unchecked(xs + 0 * z[:, 0], z)   # [L]^-1 alpha
+        out = tau - (v + 0 * z[:, 0])[:, None] * self.kinv * lz  # [V] = V ...
+        out[:, 0] -= self.kinv[0] * (vt - v) * lz[:, 0]          # ... and V_T on alpha_1^0
+        return out
 
 
 def make_inflow(model: str, harmonics: int, shape_functions: int, x_aero: np.ndarray):

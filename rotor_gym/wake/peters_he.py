@@ -626,6 +626,7 @@ class InverseInfluence:
         self.error_s = err_s
         self._wc = _stack(coef_c)
         self._ws = _stack(coef_s)
+        self._k = np.arange(max(self.degree_c, self.degree_s) + 1, dtype=float)
 
     def __repr__(self) -> str:
         return (
@@ -681,6 +682,20 @@ class InverseInfluence:
             self._apply_block(self._wc, kc, tb, alpha_c),
             self._apply_block(self._ws, ks, tb, alpha_s),
         )
+
+    def apply_unchecked(self, x: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+        """[Lc^-1 alpha_c, Ls^-1 alpha_s] for states alpha = (alpha_c, alpha_s) of shape (B, n)
+        and X >= 0 of shape (B,): the hot-path form of :meth:`apply` (no argument checks;
+        only the upper clamp, since X = mu / (V_T + lambda) is never negative)."""
+        xc = np.where(np.real(x) > self.x_max, self.x_max, x)
+        kc, ks = self.degree_c + 1, self.degree_s + 1
+        tb = np.cos(np.arccos((2.0 / self.x_max) * xc - 1.0)[:, None] * self._k)
+        nc = self.n_cos
+        out = np.empty(alpha.shape, dtype=np.result_type(alpha, tb))
+        out[:, :nc] = self._apply_block(self._wc, kc, tb, alpha[:, :nc])
+        if self.n_sin:
+            out[:, nc:] = self._apply_block(self._ws, ks, tb, alpha[:, nc:])
+        return out
 
     def matrices(self, x: complex) -> tuple[np.ndarray, np.ndarray]:
         """(Lc(X)^-1, Ls(X)^-1) from the series at a scalar X (clamped like ``apply``)."""
