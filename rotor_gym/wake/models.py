@@ -164,7 +164,6 @@ class PetersHeInflow:
     r_idx: np.ndarray = field(default_factory=lambda: np.zeros(0))
     phi_a: np.ndarray = field(default_factory=lambda: np.zeros(0))
     kinv: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    tau_scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
     is_sine: np.ndarray = field(default_factory=lambda: np.zeros(0))
     phase: np.ndarray = field(default_factory=lambda: np.zeros(0))
     phi_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -183,7 +182,7 @@ class PetersHeInflow:
         return cls(harmonics=m, shape_functions=s, x_aero=x_aero,
                    n_states=peters_he.state_count(m, s),
                    labels=tuple(peters_he.state_labels(m, s)), n_cos=(m + 1) * s,
-                   r_idx=r, phi_a=phi, kinv=1.0 / kdiag, tau_scale=scale, is_sine=is_sine,
+                   r_idx=r, phi_a=phi, kinv=1.0 / kdiag, is_sine=is_sine,
                    phase=np.where(is_sine, np.pi / 2, 0.0),
                    phi_t=np.ascontiguousarray(phi.T * (0.5 * scale / kdiag)),
                    inverse=peters_he.InverseInfluence(m, s))
