@@ -232,3 +232,22 @@ def test_wind_tunnel_trim_with_held_uniform_inflow():
     assert np.max(np.abs(x1[0] - tr.state)) < 1e-7
     with pytest.raises(ValueError, match="uniform_inflow"):
         trim(case(wake__model="pitt-peters"), uniform_inflow=0.03)
+
+
+def test_cli_analysis_commands_json(capsys):
+    import json
+
+    from rotor_gym.cli import main as cli_main
+
+    assert cli_main(["floquet", "--json", "--set", "wake.model=pitt-peters",
+                     "--set", "blade.torsion_modes=0", "--set", "rotor.speed_rpm=400"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"dof", "kind", "real_part", "frequency", "damping_ratio", "sigma_per_s",
+            "frequency_hz"} <= set(out["modes"][0])
+    assert out["trim"]["residual_norm"] < 1e-8 and "liouville_error" in out
+    assert cli_main(["wake-matrices", "--harmonics", "2", "--shape-functions", "2",
+                     "--skew-deg", "30", "--json"]) == 0
+    wm = json.loads(capsys.readouterr().out)
+    assert len(wm["state_labels"]) == 10 and np.array(wm["Lc"]).shape == (6, 6)
+    assert cli_main(["wake-matrices", "--shape-functions", "0"]) == 2
+    assert "wake.shape_functions" in capsys.readouterr().err
