@@ -115,6 +115,8 @@ def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_step
         raise ValueError(f"x0 must have shape (B, {sysm.n_states}), got {x.shape}")
     out = [x] if record else None
     psi = np.asarray(psi0, dtype=float)
+    if psi.ndim and psi.size and np.all(psi == psi.flat[0]):
+        psi = np.asarray(float(psi.flat[0]))   # one azimuth for the batch: shared trig tables
     for i in range(n_steps):
         x = step(psi + i * h, x, u, sysm, method=method)
         if record:
