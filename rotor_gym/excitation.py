@@ -118,10 +118,7 @@ def excite(case: Config | RotorSystem | TrimResult, mode: str = "lag1-regressive
     # whirl sense of the mode: +1 turns with the rotor
     per_hist = tr.history
     x_per = per_hist.x[:-1, 0, :]
-    if kind in ("collective", "differential"):
-        sense = 0
-    else:
-        sense = _whirl_sense(fl, fm, coord, sysm)
+    sense = fm.whirl                    # 0 for collective and differential modes
     h = sysm.lawson_step
     spr = sysm.config.numerics.steps_per_rev
     n_stir = int(round(stir_revolutions * spr))
@@ -158,27 +155,3 @@ def excite(case: Config | RotorSystem | TrimResult, mode: str = "lag1-regressive
     mb = moving_block(t, y, frequency=freq if freq else None)
     return ExcitationResult(mode=mode, psi=psis, signal=y, floquet_mode=fm, moving_block=mb,
                             floquet=fl)
-
-
-def _whirl_sense(fl: FloquetResult, fm, coord, sysm: RotorSystem) -> int:
-    """+1 if the mode's whirl coordinate q_c + i q_s turns with the rotor, -1 against it.
-
-    From the eigen-solution x(psi) = Phi(psi) v over one period: the positive-frequency member
-    of a cyclic pair has its content in q_c + i q_s when it turns with the rotor."""
-    from .floquet import transition_matrix
-
-    tr = fl.trim
-    vec = fl.eigenvectors[:, fm.index]
-    _, traj, _ = transition_matrix(sysm, tr.state, tr.controls, record=True)
-    sol = np.einsum("tji,j->ti", traj, vec)       # complex eigen-solution
-    psi = sysm.lawson_step * np.arange(sol.shape[0])
-    n, q = sysm.n_modes, sysm.n_blades
-    j = sysm.blade.labels.index(fm.dof)
-    blades = sol[:, :sysm.n_blade_states].reshape(sol.shape[0], q, 2, n)[:, :, 0, j]
-    mb = to_multiblade(blades[..., None], psi)[..., 0]
-    kinds = mbc_kinds(q)
-    harm = _harmonic(fm.kind)
-    c, s = mb[:, kinds.index(("cos", harm))], mb[:, kinds.index(("sin", harm))]
-    plus, minus = np.abs(c + 1j * s).mean(), np.abs(c - 1j * s).mean()
-    freq_sign = 1.0 if fl.exponents[fm.index].imag >= 0 else -1.0
-    return int(np.sign((plus - minus) * freq_sign)) or 1

@@ -34,7 +34,9 @@ class Mode:
     (collective, regressive, progressive, differential, regressive2, progressive2, ... or
     wake), ``real_part`` (per rev: decay rate with sign, negative is stable), fixed-frame
     ``frequency`` (per rev, >= 0), ``damping_ratio`` = -real_part / |eta|, the exponent
-    ``exponent`` (complex, per rev) and the index of its multiplier."""
+    ``exponent`` (complex, per rev), the index of its multiplier, and ``whirl``: +1 if the
+    cyclic whirl coordinate q_c + i q_s of the mode turns with the rotor, -1 against it, 0 for
+    collective, differential and wake modes."""
 
     dof: str
     kind: str
@@ -43,6 +45,7 @@ class Mode:
     damping_ratio: float
     exponent: complex
     index: int
+    whirl: int = 0
 
     @property
     def name(self) -> str:
@@ -233,30 +236,21 @@ def _identify(sysm, eta, vec, traj_d, period, permute) -> tuple[Mode, ...]:
     modes = []
     for a, b_ in zip(rows, cols):
         i = cand[a]
-        dof, (kname, _, _) = slots[b_]
-        modes.append(_mode(dof, kname, eta[i], abs(freq_full[i]), i))
-    for i in _one_per_pair([i for i in range(n) if not struct[i] and freq_full[i] >= -1e-9],
-                           eta, freq_full):
-        modes.append(_mode("wake", "wake", eta[i], freq_full[i], i))
+        dof, (kname, _, sign) = slots[b_]
+        # whirl sense of the real motion: the q_c + i q_s part turns as e^{+i w psi} for a
+        # progressive member, e^{-i w psi} for a regressive one (w the signed frequency)
+        whirl = int(np.sign(freq_full[i]) * sign) if sign else 0
+        modes.append(_mode(dof, kname, eta[i], abs(freq_full[i]), i, whirl))
+    # wake modes: one member of each conjugate pair (non-negative resolved frequency)
+    for i in sorted(i for i in range(n) if not struct[i] and freq_full[i] >= -1e-9):
+        modes.append(_mode("wake", "wake", eta[i], freq_full[i], i, 0))
     modes.sort(key=lambda m: (m.dof == "wake", m.dof, m.frequency))
     return tuple(modes)
 
 
-def _one_per_pair(idx, eta, freq):
-    out, used = [], set()
-    for i in sorted(idx, key=lambda k: (-freq[k], eta[k].real)):
-        if i in used:
-            continue
-        out.append(i)
-        used.add(i)
-        if abs(freq[i]) < 1e-9:     # real root: its conjugate is itself
-            continue
-    return out
-
-
-def _mode(dof, kind, eta, freq, index) -> Mode:
+def _mode(dof, kind, eta, freq, index, whirl) -> Mode:
     f = max(float(freq), 0.0)
     mag = np.hypot(eta.real, f)
     return Mode(dof=dof, kind=kind, real_part=float(eta.real), frequency=f,
                 damping_ratio=float(-eta.real / mag) if mag > 0 else 0.0,
-                exponent=complex(eta.real, f), index=int(index))
+                exponent=complex(eta.real, f), index=int(index), whirl=whirl)

@@ -1,10 +1,12 @@
 """Time integration over azimuth: fixed-step (Lawson) RK4 with batching, and adaptive DOP853.
 
 The default ``lawson-rk4`` is the classical RK4 applied in the frame of the exact propagator
-exp(A0 psi) of the linear structural operator A0 (aerodynamics off, zero pitch): the
-integrating-factor method of Lawson (SIAM J. Numer. Anal. 4, 1967). Bending and torsion
-frequencies up to ~15/rev then carry no numerical damping or phase error of their own; the
-error is that of RK4 on the remaining (aerodynamic, wake, nonlinear) dynamics. ``rk4`` is the
+exp(A psi) of a linear operator A = blockdiag(A0 per blade, A_wake): A0 the linear structure
+(aerodynamics off, zero pitch), A_wake the wake's own decay operator at the reference flow (the
+integrating-factor method of Lawson, SIAM J. Numer. Anal. 4, 1967). Bending and torsion
+frequencies up to ~15/rev and the fast wake states then carry no numerical damping or
+stability limit of their own; the error is that of RK4 on the remaining (aerodynamic, coupling,
+nonlinear) dynamics. ``rk4`` is the
 plain method. Both are pure array code, work on complex states (complex-step derivatives) and
 on any batch; one step is 2 pi / numerics.steps_per_rev of azimuth.
 """

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["mbc_kinds", "mbc_matrix", "to_multiblade", "whirl_amplitudes"]
+__all__ = ["mbc_kinds", "mbc_matrix", "to_multiblade"]
 
 
 def mbc_kinds(blades: int) -> list[tuple[str, int]]:
@@ -51,9 +51,3 @@ def to_multiblade(blade_values: np.ndarray, psi: float | np.ndarray = 0.0) -> np
     """
     t = mbc_matrix(blade_values.shape[-2], psi)
     return t @ blade_values
-
-
-def whirl_amplitudes(qc: np.ndarray, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(progressive, regressive) amplitudes of a complex eigen-solution with positive
-    fixed-frame frequency: |q_c + i q_s| turns with the rotor, |q_c - i q_s| against it."""
-    return np.abs(qc + 1j * qs), np.abs(qc - 1j * qs)
