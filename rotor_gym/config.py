@@ -285,10 +285,6 @@ class Config:
     numerics: NumericsConfig = field(default_factory=NumericsConfig)
     trim: TrimConfig = field(default_factory=TrimConfig)
 
-    def __post_init__(self) -> None:
-        if self.blade.model == "rigid" and self.rotor.root_cutout < 0.0:
-            raise ConfigError("rotor.root_cutout must be >= 0")
-
     def replace(self, overrides: Mapping[str, Any] | None = None, **sections: Any) -> Config:
         """A copy with ``{"section.key": value}`` overrides applied (validated)."""
         return _apply_overrides(self, dict(overrides or {}), sections)

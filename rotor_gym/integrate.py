@@ -195,6 +195,9 @@ def simulate(case: Config | RotorSystem, controls=None, x0=None, revolutions: fl
     sysm = as_system(case)
     u = sysm.controls if controls is None else np.asarray(controls, dtype=float)
     u = np.atleast_2d(u)
+    if u.ndim != 2 or u.shape[1] != 4 or not np.all(np.isfinite(u)):
+        raise ValueError("controls must be finite (theta_0, theta_1c, theta_1s, alpha_s) in rad, "
+                         f"shape (4,) or (B, 4); got shape {np.shape(controls)}")
     x = sysm.zero_state(u.shape[0]) if x0 is None else np.atleast_2d(np.asarray(x0, float))
     if x.shape[0] != u.shape[0]:
         if x.shape[0] == 1:

@@ -181,3 +181,15 @@ def test_lawson_integrator_converges_to_adaptive_reference(wake):
                      controls=u, x0=x0, revolutions=2).x[-1, 0]
         errs.append(np.abs(x - ref).max() / np.abs(ref).max())
     assert errs[1] < 5e-4 and errs[1] < errs[0] / 8        # ~ h^4 convergence
+
+
+def test_simulate_refuses_bad_controls_and_state():
+    cfg = case(blade__torsion_modes=0)
+    with pytest.raises(ValueError, match="controls"):
+        simulate(cfg, controls=[0.1, 0.0, 0.0])
+    with pytest.raises(ValueError, match="controls"):
+        simulate(cfg, controls=[0.1, float("nan"), 0.0, 0.0])
+    with pytest.raises(ValueError, match="x0"):
+        simulate(cfg, controls=[0.1, 0, 0, 0], x0=np.zeros(5))
+    with pytest.raises(ValueError, match="revolutions"):
+        simulate(cfg, controls=[0.1, 0, 0, 0], revolutions=-1)

@@ -6,11 +6,14 @@ right-hand side plugs any of them in without knowing which one it has:
 - ``n_states`` / ``labels``: the wake states appended to the rotor state (may be 0).
 - ``harmonics_table(psi_b)``: azimuthal functions of the blade azimuths, computed once per
   right-hand side and passed to ``induced`` and ``derivative`` as ``table``.
-- ``induced(z, psi_b, x, held, table)``: induced inflow lambda_i (positive DOWN through the disk, by
-  Omega R) at radial stations ``x`` (fractions of R) of every blade, shape (B, Q, len(x)).
+- ``induced(z, psi_b, x, held, table)``: induced inflow lambda_i (positive DOWN through the
+  disk, by Omega R) at radial stations ``x`` (fractions of R) of every blade, broadcastable to
+  (B, Q, len(x)).
+- ``mean_induced(z, held)``: the mean induced inflow lambda_m of the mass-flow parameter, (B,).
+- ``guess(lambda_i)``: the wake states of a uniform induced inflow (trim and env start).
 - ``decay_operator(mu, lam_f, lam_m)``: the wake's own linear operator -[K]^-1 [V] [L]^-1 at a
   flow condition (used by the integrator's integrating factor, never by the physics).
-- ``derivative(z, load, psi_b, w, mu, lam_f, held, table)``: d z / d psi from the blade normal loads
+- ``derivative(z, load, psi_b, w, mu, lam_f, held, table)``: d z / d psi from the normal loads
   ``load`` = Lbar = L / (rho Omega^2 R^3) per unit span at the aerodynamic Gauss points, shape
   (B, Q, G), integrated with the quadrature weights ``w``.
 
