@@ -164,7 +164,7 @@ def floquet(case: Config | RotorSystem | TrimResult) -> FloquetResult:
     z, vec = np.linalg.eig(g)
     eta = np.log(z.astype(complex)) / period
     # Liouville: det(G) = det(P) exp(int tr A); det(P) = 1 (even-sized cyclic block shift)
-    orbit = propagate(sysm, x0[None, :], u[None, :], 0.0, steps, record=True)[:, 0, :]
+    orbit = tr.history.x[:steps + 1, 0, :]           # the periodic response, same grid
     log_det_expected = _trace_integral(sysm, orbit, u)
     sign, logdet = np.linalg.slogdet(g)
     liouville = float(abs(sign * np.exp(logdet - log_det_expected) - 1.0))
