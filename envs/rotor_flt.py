@@ -24,9 +24,9 @@ import numpy as np
 from gymnasium import spaces
 
 from rotor_gym import Config, build_rotor, load_config
-from rotor_gym.integrate import propagate
+from rotor_gym.integrate import propagate, propagate_with_loads
 from rotor_gym.rotor import CONTROL_NAMES, LOAD_NAMES, RotorSystem, hub_loads, momentum_inflow
-from rotor_gym.trim import initial_guess, mean_hub_loads
+from rotor_gym.trim import initial_guess
 
 __all__ = [
     "RotorFLTEnv",
@@ -341,12 +341,6 @@ class RotorFLTCore:
             self._systems[key] = hit
         return hit
 
-    def mean_loads(self, traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
-                   sysm: RotorSystem) -> np.ndarray:
-        """Hub loads (B, 6) averaged over the samples 0..N-1 of traj (N + 1, B, n):
-        ``rotor_gym.trim.mean_hub_loads`` (rectangle rule, as trim uses)."""
-        return mean_hub_loads(traj, psi, u, sysm)
-
     def azimuth(self, idx: np.ndarray) -> np.ndarray:
         """Azimuth of blade 1 (rad, in [0, 2 pi)) of the rotors ``idx``."""
         return self.phase[idx] * (2.0 * np.pi / self.steps_per_revolution)
@@ -461,9 +455,8 @@ class RotorFLTCore:
         h = self.system.lawson_step
         psi0 = self.azimuth(idx)
         with np.errstate(all="ignore"):
-            traj = propagate(s, self.x[idx], u_new, psi0, self.substeps, record=True)
+            traj, step_loads = propagate_with_loads(s, self.x[idx], u_new, psi0, self.substeps)
             psi = psi0[None, :] + h * np.arange(self.substeps + 1)[:, None]
-            step_loads = self.mean_loads(traj, psi, u_new, s)
         self.last_trajectory, self.last_azimuths, self.last_index = traj, psi, idx
         slot = self.phase[idx]
         self.ring[idx, slot] = step_loads

@@ -48,6 +48,7 @@ WAKE_MODELS = ("uniform", "pitt-peters", "peters-he")
 BLADE_MODELS = ("elastic", "rigid")
 TRIM_MODES = ("propulsive", "wind-tunnel")
 INTEGRATORS = ("rk4", "lawson-rk4", "adaptive")
+KERNELS = ("auto", "numpy", "compiled")
 
 
 class ConfigError(ValueError):
@@ -242,18 +243,30 @@ class NumericsConfig:
     integrator: "lawson-rk4" (default; RK4 in the frame of the exact linear structural
     propagator, so stiff torsion modes are not damped numerically), "rk4" (classical), or
     "adaptive" (scipy DOP853, simulate only). rtol: tolerance of the adaptive integrator.
+    kernel: "auto" (default: real-state integration and hub loads run in the compiled kernel
+    when it is built, numpy otherwise), "numpy" (always the Python reference), or "compiled"
+    (like "auto", refused if the kernel is not built); see rotor_gym.kernel.
     """
 
     steps_per_rev: int = 72
     gauss_points: int = 16
     integrator: str = "lawson-rk4"
     rtol: float = 1e-9
+    kernel: str = "auto"
 
     def __post_init__(self) -> None:
         _check_int("numerics.steps_per_rev", self.steps_per_rev, 8, 100000)
         _check_int("numerics.gauss_points", self.gauss_points, 4, 64)
         _check_choice("numerics.integrator", self.integrator, INTEGRATORS)
         _check_number("numerics.rtol", self.rtol, 1e-14, 1e-2)
+        _check_choice("numerics.kernel", self.kernel, KERNELS)
+        if self.kernel == "compiled":
+            from .kernel import available
+
+            if not available():
+                raise ConfigError("numerics.kernel = 'compiled' is not accepted: the extension "
+                                  "rotor_gym._kernel is not built (reinstall with a C compiler, "
+                                  "or use 'auto' or 'numpy')")
 
 
 @dataclass(frozen=True)

@@ -13,16 +13,17 @@ on any batch; one step is 2 pi / numerics.steps_per_rev of azimuth.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from . import kernel
 from .config import Config
 from .rotor import HubLoads, RotorSystem, build_rotor, hub_loads, rhs
 
-__all__ = ["step", "propagate", "simulate", "TimeHistory", "as_system", "DivergenceError"]
+__all__ = ["step", "propagate", "propagate_with_loads", "simulate", "TimeHistory", "as_system",
+           "DivergenceError"]
 
 
 class DivergenceError(RuntimeError):
@@ -104,17 +105,21 @@ def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, method: str | Non
 
 
 def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_steps: int = 1,
-              record: bool = False, method: str | None = None,
-              callback: Callable | None = None):
+              record: bool = False, method: str | None = None):
     """Integrate ``n_steps`` fixed steps from (psi0, x0) with controls held at ``u``.
 
     x0 (B, n_states), u (B, 4), psi0 scalar or (B,). Returns the final state, or with
-    ``record`` the array of shape (n_steps + 1, B, n_states) including x0.
+    ``record`` the array of shape (n_steps + 1, B, n_states) including x0. Real states with
+    Lawson-RK4 run in the compiled kernel when it is built (``numerics.kernel``, see
+    :mod:`rotor_gym.kernel`); complex states and the other methods step :func:`step`.
     """
     h = sysm.lawson_step
     x = np.asarray(x0)
     if x.ndim != 2 or x.shape[1] != sysm.n_states:
         raise ValueError(f"x0 must have shape (B, {sysm.n_states}), got {x.shape}")
+    method = method or sysm.config.numerics.integrator
+    if method == "lawson-rk4" and kernel.uses_kernel(sysm, x, np.asarray(u)):
+        return kernel.propagate(sysm, x, u, psi0, n_steps, record)
     out = [x] if record else None
     psi = np.asarray(psi0, dtype=float)
     if psi.ndim and psi.size and np.all(psi == psi.flat[0]):
@@ -124,6 +129,28 @@ def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_step
         if record:
             out.append(x)
     return np.stack(out) if record else x
+
+
+def propagate_with_loads(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0,
+                         n_steps: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """``propagate(..., record=True)`` and the hub loads averaged over its samples 0..N-1.
+
+    Returns (traj (n_steps + 1, B, n_states), loads (B, 6) in the order CT, CH, CY, CQ, CMx,
+    CMy), the loads being ``trim.mean_hub_loads(traj, psi, u, sysm)`` (rectangle rule). The
+    compiled kernel evaluates them together with the integration (each sample is the point of a
+    step's first stage), so they cost almost nothing extra there.
+    """
+    x = np.asarray(x0)
+    if (sysm.config.numerics.integrator == "lawson-rk4" and x.ndim == 2
+            and x.shape[1] == sysm.n_states and kernel.uses_kernel(sysm, x, np.asarray(u))):
+        return kernel.propagate(sysm, x, u, psi0, n_steps, record=True, mean_loads=True)
+    from .trim import mean_hub_loads
+
+    traj = propagate(sysm, x, u, psi0, n_steps, record=True)
+    psi = np.asarray(psi0, dtype=float)
+    psi = (psi[None] if psi.ndim else psi) + sysm.lawson_step * np.arange(n_steps + 1).reshape(
+        (-1,) + (1,) * psi.ndim)
+    return traj, mean_hub_loads(traj, psi, u, sysm)
 
 
 @dataclass(frozen=True)

@@ -506,7 +506,12 @@ class HubLoads:
 
 def hub_loads(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem,
               inertial: bool = True) -> HubLoads:
-    """Instantaneous hub loads (see :class:`HubLoads`) of a batch of states."""
+    """Instantaneous hub loads (see :class:`HubLoads`) of a batch of states (computed by the
+    compiled kernel for real states when it is built; see :mod:`rotor_gym.kernel`)."""
+    from . import kernel
+
+    if inertial and kernel.uses_kernel(sysm, x, np.asarray(u)):
+        return HubLoads(*kernel.hub_loads(psi, x, u, sysm).T)
     ev = evaluate(psi, x, u, sysm)
     b, rc = sysm.blade, sysm.config.rotor
     cb, sb = np.cos(rc.precone), np.sin(rc.precone)
