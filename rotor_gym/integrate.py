@@ -22,8 +22,8 @@ from . import kernel
 from .config import Config
 from .rotor import HubLoads, RotorSystem, build_rotor, hub_loads, rhs
 
-__all__ = ["step", "propagate", "propagate_with_loads", "simulate", "TimeHistory", "as_system",
-           "DivergenceError"]
+__all__ = ["step", "propagate", "propagate_with_loads", "mean_hub_loads", "simulate",
+           "TimeHistory", "as_system", "DivergenceError"]
 
 
 class DivergenceError(RuntimeError):
@@ -131,12 +131,46 @@ def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_step
     return np.stack(out) if record else x
 
 
+_LOAD_CHUNK = 2048        # rows per hub-load evaluation in mean_hub_loads
+
+
+def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
+                   sysm: RotorSystem) -> np.ndarray:
+    """Hub loads averaged over a recorded period, batched.
+
+    traj (N + 1, B, n_states) from ``propagate(..., record=True)`` over a whole period (one
+    revolution, or one blade passage); psi (N + 1,) or (N + 1, B) the azimuths of the samples;
+    u (B, 4). Samples 0..N-1 are averaged (rectangle rule: exact for periodic band-limited
+    loads). Returns (B, 6) in the order CT, CH, CY, CQ, CMx, CMy (see rotor.HubLoads).
+    """
+    n, bsz, ns = traj.shape
+    n -= 1
+    psi = np.asarray(psi, dtype=float)
+    psi = np.broadcast_to(psi[:, None] if psi.ndim == 1 else psi, (n + 1, bsz))
+    mu, lam = np.asarray(sysm.advance_ratio), np.asarray(sysm.uniform_inflow)
+    total = np.zeros((bsz, 6), dtype=np.result_type(traj, u))
+    per = max(1, _LOAD_CHUNK // bsz)               # samples per call (bounded memory)
+    for k0 in range(0, n, per):
+        k1 = min(n, k0 + per)
+        m = k1 - k0
+        s = sysm
+        if mu.ndim or lam.ndim:
+            s = sysm.with_flight(
+                advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), m) if mu.ndim else None,
+                uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), m) if lam.ndim else None,
+                integrating_factor=False)
+        hl = hub_loads(psi[k0:k1].reshape(m * bsz), traj[k0:k1].reshape(m * bsz, ns),
+                       np.tile(u, (m, 1)), s).as_array()
+        total = total + hl.reshape(m, bsz, 6).sum(axis=0)
+    return total / n
+
+
 def propagate_with_loads(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0,
                          n_steps: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """``propagate(..., record=True)`` and the hub loads averaged over its samples 0..N-1.
 
     Returns (traj (n_steps + 1, B, n_states), loads (B, 6) in the order CT, CH, CY, CQ, CMx,
-    CMy), the loads being ``trim.mean_hub_loads(traj, psi, u, sysm)`` (rectangle rule). The
+    CMy), the loads being ``mean_hub_loads(traj, psi, u, sysm)`` (rectangle rule). The
     compiled kernel evaluates them together with the integration (each sample is the point of a
     step's first stage), so they cost almost nothing extra there.
     """
@@ -144,8 +178,6 @@ def propagate_with_loads(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=
     if (sysm.config.numerics.integrator == "lawson-rk4" and x.ndim == 2
             and x.shape[1] == sysm.n_states and kernel.uses_kernel(sysm, x, np.asarray(u))):
         return kernel.propagate(sysm, x, u, psi0, n_steps, record=True, mean_loads=True)
-    from .trim import mean_hub_loads
-
     traj = propagate(sysm, x, u, psi0, n_steps, record=True)
     psi = np.asarray(psi0, dtype=float)
     psi = (psi[None] if psi.ndim else psi) + sysm.lawson_step * np.arange(n_steps + 1).reshape(

@@ -240,7 +240,7 @@ def propagate(sysm: Any, x0: np.ndarray, u: np.ndarray, psi0: Any, n_steps: int,
     """Compiled ``integrate.propagate`` (Lawson-RK4) for real states: same arguments and
     result. A rotor whose state turns non-finite is NaN from there on. With ``mean_loads``
     returns (result, loads (B, 6)), the hub loads averaged over the samples 0..n_steps-1 as
-    ``trim.mean_hub_loads``, evaluated with each step's first stage."""
+    ``integrate.mean_hub_loads``, evaluated with each step's first stage."""
     model, _keep = _model(sysm)
     f = sysm.ifactor
     if f is None:

@@ -29,9 +29,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import Config
-from .integrate import TimeHistory, as_system, propagate, simulate
+from .integrate import (
+    TimeHistory,
+    as_system,
+    mean_hub_loads,
+    propagate,
+    propagate_with_loads,
+    simulate,
+)
 from .linearize import jacobian
-from .rotor import RotorSystem, hub_loads, momentum_inflow
+from .rotor import RotorSystem, momentum_inflow
 
 __all__ = ["TrimError", "TrimResult", "trim", "shooting_steps", "blade_permutation",
            "initial_guess", "mean_hub_loads"]
@@ -104,40 +111,6 @@ def blade_permutation(x: np.ndarray, sysm: RotorSystem, shift: int = 1) -> np.nd
     return np.concatenate([rolled, x[..., nb:]], axis=-1)
 
 
-_LOAD_CHUNK = 2048        # rows per hub-load evaluation in mean_hub_loads
-
-
-def mean_hub_loads(traj: np.ndarray, psi: np.ndarray, u: np.ndarray,
-                   sysm: RotorSystem) -> np.ndarray:
-    """Hub loads averaged over a recorded period, batched.
-
-    traj (N + 1, B, n_states) from ``propagate(..., record=True)`` over a whole period (one
-    revolution, or one blade passage); psi (N + 1,) or (N + 1, B) the azimuths of the samples;
-    u (B, 4). Samples 0..N-1 are averaged (rectangle rule: exact for periodic band-limited
-    loads). Returns (B, 6) in the order CT, CH, CY, CQ, CMx, CMy (see rotor.HubLoads).
-    """
-    n, bsz, ns = traj.shape
-    n -= 1
-    psi = np.asarray(psi, dtype=float)
-    psi = np.broadcast_to(psi[:, None] if psi.ndim == 1 else psi, (n + 1, bsz))
-    mu, lam = np.asarray(sysm.advance_ratio), np.asarray(sysm.uniform_inflow)
-    total = np.zeros((bsz, 6), dtype=np.result_type(traj, u))
-    per = max(1, _LOAD_CHUNK // bsz)               # samples per call (bounded memory)
-    for k0 in range(0, n, per):
-        k1 = min(n, k0 + per)
-        m = k1 - k0
-        s = sysm
-        if mu.ndim or lam.ndim:
-            s = sysm.with_flight(
-                advance_ratio=np.tile(np.broadcast_to(mu, (bsz,)), m) if mu.ndim else None,
-                uniform_inflow=np.tile(np.broadcast_to(lam, (bsz,)), m) if lam.ndim else None,
-                integrating_factor=False)
-        hl = hub_loads(psi[k0:k1].reshape(m * bsz), traj[k0:k1].reshape(m * bsz, ns),
-                       np.tile(u, (m, 1)), s).as_array()
-        total = total + hl.reshape(m, bsz, 6).sum(axis=0)
-    return total / n
-
-
 def initial_guess(sysm: RotorSystem, mode: str) -> tuple[np.ndarray, float]:
     """Controls and lambda_i from uniform-inflow closed forms (rigid blade, linear aero):
     C_T/sigma = (a/2)[theta_0 (1/3 + mu^2/2) + theta_tw (1 + mu^2)/4 - lambda/2],
@@ -203,7 +176,6 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
     n_ctrl = 4 if mode == "propulsive" else 0
     z = np.concatenate([x0, u0[:n_ctrl], [lam0] if uniform else []])
     steps, permute = shooting_steps(sysm)
-    psi = sysm.lawson_step * np.arange(steps + 1)
     fl, sig = cfg.flight, cfg.rotor.solidity
     mu = fl.advance_ratio
 
@@ -218,11 +190,13 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
 
     def residual(zz):
         xs, u, s = split(zz)
-        traj = propagate(s, xs, u, 0.0, steps, record=True)
+        if n_ctrl or uniform:
+            traj, loads = propagate_with_loads(s, xs, u, 0.0, steps)
+        else:
+            traj = propagate(s, xs, u, 0.0, steps, record=True)
         end = blade_permutation(traj[-1], s) if permute else traj[-1]
         parts = [end - xs]
         if n_ctrl or uniform:
-            loads = mean_hub_loads(traj, psi, u, s)
             ct, ch = loads[:, 0], loads[:, 1]
             if n_ctrl:
                 a_s = u[:, 3]
