@@ -1,12 +1,15 @@
-"""Right-hand-side throughput: evaluations per second at batch 1 and 256, and simulated
-revolutions per second (batch 1), for the baseline rotor with each inflow model."""
+"""Right-hand-side throughput: evaluations per second at batch 1 and 256 (numpy reference), and
+simulated revolutions per second at batch 1 with the numpy reference and with the compiled
+kernel (rotor_gym.kernel; one thread), for the baseline rotor with each inflow model."""
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 from _common import best_of, report
 
-from rotor_gym import build_rotor, load_config, rhs
+from rotor_gym import build_rotor, kernel, load_config, rhs
 from rotor_gym.integrate import propagate
 
 CASES = [("uniform", 0, 3), ("pitt-peters", 0, 3), ("peters-he", 0, 3), ("peters-he", 4, 3),
@@ -14,11 +17,12 @@ CASES = [("uniform", 0, 3), ("pitt-peters", 0, 3), ("peters-he", 0, 3), ("peters
 
 
 def main() -> None:
+    os.environ["ROTOR_GYM_THREADS"] = "1"
     rows = []
     for model, m, s in CASES:
-        sysm = build_rotor(load_config(overrides={
-            "wake.model": model, "wake.harmonics": m, "wake.shape_functions": s,
-            "flight.advance_ratio": 0.4}))
+        over = {"wake.model": model, "wake.harmonics": m, "wake.shape_functions": s,
+                "flight.advance_ratio": 0.4}
+        sysm = build_rotor(load_config(overrides={**over, "numerics.kernel": "numpy"}))
         rng = np.random.default_rng(0)
         row = {"wake": model if model != "peters-he" else f"peters-he M={m} S={s}",
                "states": sysm.n_states}
@@ -36,6 +40,11 @@ def main() -> None:
         spr = sysm.config.numerics.steps_per_rev
         t = best_of(lambda x=x, u=u, s=sysm, k=spr: propagate(s, x, u, 0.0, 5 * k)) / 5
         row["rev/s batch 1"] = 1.0 / t
+        if kernel.available():
+            fast = build_rotor(load_config(overrides=over))
+            t = best_of(lambda x=x, u=u, s=fast, k=spr: propagate(s, x, u, 0.0, 20 * k)) / 20
+            row["rev/s batch 1 compiled"] = 1.0 / t
+            row["compiled / numpy"] = row["rev/s batch 1 compiled"] / row["rev/s batch 1"]
         rows.append(row)
     report("rhs", rows, note=f"numerics.steps_per_rev = {spr} (Lawson-RK4: 4 rhs per step), "
                              "mu = 0.4, one core")
