@@ -431,7 +431,7 @@ static void nonlinear_part(const rg_model *m, double psi, const double *y, const
  * (wake_stride nw * nw). out: (n_steps + 1, B, nstate) when record, else (B, nstate). A member
  * whose state turns non-finite is filled with NaN from there on. Returns 0, or -1 if out of
  * memory. loads (B, 6) or NULL: the hub loads averaged over the samples 0..n_steps-1 (the
- * states at which each step's first stage is evaluated), as trim.mean_hub_loads. */
+ * states at which each step's first stage is evaluated), as integrate.mean_hub_loads. */
 int rg_propagate(const rg_model *m, int B, int b0, int b1, int n_steps, double h,
                  const double *psi0, const double *x0, const double *u, const double *mu,
                  const double *held, const double *Aw, const double *Ew, int wake_stride,

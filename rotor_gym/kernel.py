@@ -76,6 +76,16 @@ _LIB = _load()
 _POOL: ThreadPoolExecutor | None = None
 
 
+def _forget_pool() -> None:
+    """A forked child inherits the pool object but not its threads: start afresh there."""
+    global _POOL
+    _POOL = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool)
+
+
 def available() -> bool:
     """Whether the compiled extension is built and loaded."""
     return _LIB is not None

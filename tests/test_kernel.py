@@ -160,3 +160,32 @@ def test_complex_states_use_the_numpy_reference(rng):
     x, u, _ = _inputs(fast, rng)
     assert not kernel.uses_kernel(fast, x + 0j, u)
     assert kernel.uses_kernel(fast, x, u) == kernel.available()
+
+
+def _fork_child(queue) -> None:
+    fast, _ = _pair("pitt-peters")
+    x = np.zeros((4, fast.n_states))
+    u = np.tile([0.15, 0.0, 0.0, 0.0], (4, 1))
+    queue.put(float(propagate(fast, x, u, 0.0, 72)[0, 0]))
+
+
+@needs_kernel
+def test_kernel_threads_work_in_a_forked_child(monkeypatch):
+    """gymnasium's AsyncVectorEnv forks: the child must not wait on the parent's threads."""
+    import multiprocessing as mp
+
+    monkeypatch.setenv("ROTOR_GYM_THREADS", "2")
+    fast, _ = _pair("pitt-peters")
+    x = np.zeros((4, fast.n_states))
+    u = np.tile([0.15, 0.0, 0.0, 0.0], (4, 1))
+    parent = float(propagate(fast, x, u, 0.0, 72)[0, 0])     # the pool now exists
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_fork_child, args=(queue,))
+    child.start()
+    child.join(60)
+    alive = child.is_alive()
+    if alive:
+        child.kill()
+    assert not alive, "the forked child hung in the kernel's thread pool"
+    assert queue.get(timeout=5) == parent
