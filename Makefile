@@ -22,7 +22,9 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install -q -e ".[training,dev,bench]"
 	$(BIN)/python benchmarks/rhs.py
+	$(BIN)/python benchmarks/env_throughput.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info rotor_gym/_kernel*.so
