@@ -52,6 +52,16 @@ def _case(args: argparse.Namespace) -> Config:
 
 
 # ----------------------------------------------------------------------------- info
+def _kernel_summary(cfg: Config) -> str:
+    """Which form of the physics integrates real states (numerics.kernel, rotor_gym.kernel)."""
+    from . import kernel
+
+    if cfg.numerics.kernel == "numpy" or not kernel.available():
+        why = "numerics.kernel = 'numpy'" if kernel.available() else "extension not built"
+        return f"numpy reference ({why})"
+    return f"compiled kernel ({kernel.threads()} threads for batches)"
+
+
 @command("info", "state layout, counts and rotating natural frequencies")
 def cmd_info(args: argparse.Namespace, cfg: Config) -> dict:
     from .frequencies import natural_frequencies
@@ -71,6 +81,7 @@ def cmd_info(args: argparse.Namespace, cfg: Config) -> dict:
         "stiffness": {"flap": sysm.blade.k_flap, "lag": sysm.blade.k_lag,
                       "torsion": sysm.blade.k_torsion},
         "uniform_inflow_held": float(sysm.uniform_inflow),
+        "kernel": _kernel_summary(cfg),
     }
     if nf.frequency_hz is not None:
         out["natural_frequencies_hz"] = dict(zip(nf.labels, nf.frequency_hz.tolist()))
@@ -84,6 +95,8 @@ def cmd_info(args: argparse.Namespace, cfg: Config) -> dict:
         if sysm.wake.n_states:
             lab = sysm.wake.labels
             print("  wake block:", ", ".join(lab[:8]) + (" ..." if len(lab) > 8 else ""))
+        print(f"integration: {cfg.numerics.integrator}, {cfg.numerics.steps_per_rev} steps/rev, "
+              f"{out['kernel']}")
         print("rotating natural frequencies (per rev, aerodynamics off, zero pitch):")
         for k, v in nf.as_dict().items():
             print(f"  {k:10s} {v:9.4f}")
