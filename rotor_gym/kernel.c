@@ -27,7 +27,7 @@ enum { WAKE_NONE = 0, WAKE_PITT_PETERS = 1, WAKE_PETERS_HE = 2 };
 typedef struct {
     /* sizes and switches */
     int Q, n, nbs, nstate, ncols, nS, Ns, Nb, Na, nfields, nw, wake_kind, n_cos, kc, ks;
-    int shared_angles, reverse_flow, has_moment, max_r, has_torsion, n_spans;
+    int shared_angles, reverse_flow, has_moment, max_r, has_torsion, n_spans, rank_c, rank_s;
     /* column offsets of the field groups in f = xb @ S_lin */
     int o_w_s, o_wp_s, o_v_s, o_vp_s, o_phi_s, o_kw, o_kv, o_phi_b, o_wd_s, o_vd_s, o_wpd_s,
         o_vpd_s, o_w_a, o_wp_a, o_v_a, o_vp_a, o_phi_a, o_wd_a, o_vd_a;
@@ -47,8 +47,10 @@ typedef struct {
     const double *w_phi;    /* (nw, Na) induced inflow shapes */
     const double *w_G;      /* (Na, nw) load -> state forcing (factors folded in) */
     const double *w_kinv;   /* (nw) */
-    const double *cheb_c;   /* (kc, n_cos, n_cos) */
-    const double *cheb_s;   /* (ks, nw - n_cos, nw - n_cos) */
+    const double *cheb_c;   /* (rank_c, n_cos, n_cos) basis B_j of the factorized series */
+    const double *cheb_s;   /* (rank_s, nw - n_cos, nw - n_cos) */
+    const double *map_c;    /* (kc, rank_c): C_k = sum_j map[k, j] B_j */
+    const double *map_s;    /* (ks, rank_s) */
     const double *A0, *E0;  /* (2n, 2n) one blade's structural operator and exp(A0 h / 2) */
     const double *spans;    /* (2n, n_spans, 2): nonzero column ranges [lo, hi) of S_lin rows */
     const double *tw_s, *tw_b, *tw_a; /* sin then cos of 2 theta_tw x at the three point sets */
@@ -59,7 +61,7 @@ int rg_model_size(void) { return (int)sizeof(rg_model); }
 /* scratch of one batch member */
 typedef struct {
     double *f, *integ, *udot, *tail, *s2, *c2, *s2b, *c2b, *fields, *lam, *ut, *up, *s2a,
-        *c2a, *lw, *tab, *cosr, *sinr, *tmp, *lmat, *lz, *force, *qdd;
+        *c2a, *lw, *tab, *cosr, *sinr, *tmp, *lmat, *lz, *force, *qdd, *cheb;
     double *k1, *k2, *k3, *k4, *y, *ex, *e2x, *t1;
     double *block;
 } rg_work;
@@ -74,7 +76,8 @@ static int work_alloc(const rg_model *m, rg_work *w) {
     if (nl < 1) nl = 1;
     size_t total = (size_t)m->ncols + 15 * (size_t)G + (size_t)m->nfields
                    + (size_t)m->Q * nwc + 2 * (size_t)(m->max_r + 1) + 2 * (size_t)nwc
-                   + (size_t)nl + 2 * (size_t)m->n + 8 * (size_t)m->nstate;
+                   + (size_t)nl + 2 * (size_t)m->n + 8 * (size_t)m->nstate
+                   + (size_t)(m->rank_c > m->rank_s ? m->rank_c : m->rank_s) + 1;
     double *p = (double *)calloc(total, sizeof(double));
     if (!p) return -1;
     w->block = p;
@@ -93,6 +96,7 @@ static int work_alloc(const rg_model *m, rg_work *w) {
     w->tmp = p; p += nwc;
     w->lz = p; p += nwc;
     w->lmat = p; p += nl;
+    w->cheb = p; p += (m->rank_c > m->rank_s ? m->rank_c : m->rank_s) + 1;
     w->force = p; p += m->n;
     w->qdd = p; p += m->n;
     double **per_state[] = {&w->k1, &w->k2, &w->k3, &w->k4, &w->y, &w->ex, &w->e2x, &w->t1};
@@ -136,17 +140,28 @@ static void inverse_influence(const rg_model *m, double X, const double *z, rg_w
     for (int blk = 0; blk < 2; blk++) {
         int nb = blk ? m->nw - m->n_cos : m->n_cos;
         int kk = blk ? m->ks : m->kc;
-        const double *coef = blk ? m->cheb_s : m->cheb_c;
+        int rank = blk ? m->rank_s : m->rank_c;
+        const double *basis = blk ? m->cheb_s : m->cheb_c;
+        const double *umap = blk ? m->map_s : m->map_c;
         const double *zb = z + (blk ? m->n_cos : 0);
         double *ob = out + (blk ? m->n_cos : 0);
         if (nb == 0) continue;
+        /* L^-1 = sum_k T_k(t) C_k = sum_j a_j B_j with a_j = sum_k T_k(t) map[k, j]
+         * (InverseInfluence._factorize); T_k(t) = cos(k arccos t) as numpy */
+        double *a = w->cheb;
+        for (int j = 0; j < rank; j++) a[j] = 0.0;
+        for (int k = 0; k < kk; k++) {
+            const double tk = k ? cos(k * th) : 1.0;
+            const double *row = umap + (size_t)k * rank;
+            for (int j = 0; j < rank; j++) a[j] += tk * row[j];
+        }
         int nn = nb * nb;
         double *L = w->lmat;
-        for (int i = 0; i < nn; i++) L[i] = coef[i];   /* T_0 = 1 */
-        for (int k = 1; k < kk; k++) {
-            double tk = cos(k * th);
-            const double *ck = coef + (size_t)k * nn;
-            for (int i = 0; i < nn; i++) L[i] += tk * ck[i];
+        for (int i = 0; i < nn; i++) L[i] = 0.0;
+        for (int j = 0; j < rank; j++) {
+            const double aj = a[j];
+            const double *bj = basis + (size_t)j * nn;
+            for (int i = 0; i < nn; i++) L[i] += aj * bj[i];
         }
         for (int i = 0; i < nb; i++) {
             double acc = 0.0;

@@ -35,14 +35,15 @@ __all__ = ["available", "uses_kernel", "propagate", "hub_loads", "rhs", "threads
 # Field order of the C struct rg_model (kernel.c): ints, then doubles, then arrays.
 _MODEL_INTS = ("Q", "n", "nbs", "nstate", "ncols", "nS", "Ns", "Nb", "Na", "nfields", "nw",
                "wake_kind", "n_cos", "kc", "ks", "shared_angles", "reverse_flow", "has_moment",
-               "max_r", "has_torsion", "n_spans", "o_w_s", "o_wp_s", "o_v_s", "o_vp_s",
-               "o_phi_s", "o_kw", "o_kv", "o_phi_b", "o_wd_s", "o_vd_s", "o_wpd_s", "o_vpd_s",
-               "o_w_a", "o_wp_a", "o_v_a", "o_vp_a", "o_phi_a", "o_wd_a", "o_vd_a")
+               "max_r", "has_torsion", "n_spans", "rank_c", "rank_s",
+               "o_w_s", "o_wp_s", "o_v_s", "o_vp_s", "o_phi_s", "o_kw", "o_kv", "o_phi_b",
+               "o_wd_s", "o_vd_s", "o_wpd_s", "o_vpd_s", "o_w_a", "o_wp_a", "o_v_a", "o_vp_a",
+               "o_phi_a", "o_wd_a", "o_vd_a")
 _MODEL_DOUBLES = ("cb", "sb", "twist", "coupling", "half_a", "cd", "k_aero", "k_moment",
                   "load_to_wake", "load_coef", "x_max", "cm")
 _MODEL_ARRAYS = ("S_lin", "PT", "run_s", "ws", "xs", "bx", "xa", "wa", "c_theta", "force0",
                  "minv", "blade_psi", "w_r", "w_sine", "w_phi", "w_G", "w_kinv", "cheb_c",
-                 "cheb_s", "A0", "E0", "spans", "tw_s", "tw_b", "tw_a")
+                 "cheb_s", "map_c", "map_s", "A0", "E0", "spans", "tw_s", "tw_b", "tw_a")
 _WAKE_KIND = {"uniform": 0, "pitt-peters": 1, "peters-he": 2}
 
 _P = ctypes.POINTER(ctypes.c_double)
@@ -144,7 +145,7 @@ def _model(sysm: Any) -> tuple[_Model, list]:
         "xs": b.quad_s.x, "bx": b.b_x, "xa": b.quad_a.x, "wa": b.quad_a.w,
         "c_theta": sysm.c_theta, "force0": np.broadcast_to(sysm.force0, (sysm.n_modes,)),
         "minv": sysm.minv, "blade_psi": sysm.blade_psi}
-    ints = {"n_cos": 0, "kc": 0, "ks": 0, "max_r": 0}
+    ints = {"n_cos": 0, "kc": 0, "ks": 0, "max_r": 0, "rank_c": 0, "rank_s": 0}
     x_max, cm = 1.0, 0.0
     if kind == 1:                                   # Pitt-Peters: (nu0, nus, nuc)
         arrays.update(w_r=np.array([0.0, 1.0, 1.0]), w_sine=np.array([0.0, 1.0, 0.0]),
@@ -155,8 +156,10 @@ def _model(sysm: Any) -> tuple[_Model, list]:
         inv = wake.inverse
         arrays.update(w_r=wake.r_idx.astype(float), w_sine=wake.is_sine.astype(float),
                       w_phi=wake.phi_a, w_G=wake.phi_t, w_kinv=wake.kinv,
-                      cheb_c=inv.coefficients_c, cheb_s=inv.coefficients_s)
+                      cheb_c=inv.basis_c, cheb_s=inv.basis_s, map_c=inv.map_c,
+                      map_s=inv.map_s)
         ints.update(n_cos=inv.n_cos, kc=inv.degree_c + 1, ks=inv.degree_s + 1,
+                    rank_c=inv.rank_c, rank_s=inv.rank_s,
                     max_r=int(wake.r_idx.max()) if nw else 0)
         x_max, cm = inv.x_max, np.sqrt(3.0)
     spans = _row_spans(sysm.S_lin)

@@ -503,3 +503,22 @@ def test_pitt_peters_apparent_mass_is_peters_he_k():
     assert m[0] == pytest.approx(k[0] * 4 / 3, rel=1e-15)
     assert m[1] == pytest.approx(k[2] * 4 / 15, rel=1e-15)
     assert m[2] == pytest.approx(k[1] * 4 / 15, rel=1e-15)
+
+
+@pytest.mark.parametrize("m", [4, 9, 15])
+def test_factorized_series_equals_term_by_term_sum(m):
+    """``apply`` evaluates the Chebyshev series through a truncated SVD of its coefficient
+    stack (rank r < K terms); ``matrices`` sums the K terms one by one. The two must agree to
+    round-off, far inside the 1e-11 of the fit."""
+    inv = ph.InverseInfluence(m, 3)
+    assert inv.rank_c < inv.degree_c + 1 and inv.rank_s < inv.degree_s + 1
+    rng = np.random.default_rng(m)
+    xs = np.array([0.0, 0.13, 0.5, 0.87, 1.0])
+    a_c = rng.normal(size=(xs.size, inv.n_cos))
+    a_s = rng.normal(size=(xs.size, inv.n_sin))
+    y_c, y_s = inv.apply(xs, a_c, a_s)
+    for i, x in enumerate(xs):
+        lc, ls = inv.matrices(x)
+        ref_c, ref_s = lc @ a_c[i], ls @ a_s[i]
+        assert np.abs(y_c[i] - ref_c).max() <= 1e-13 * np.abs(ref_c).max()
+        assert np.abs(y_s[i] - ref_s).max() <= 1e-13 * np.abs(ref_s).max()

@@ -565,6 +565,30 @@ def _stack(coef: np.ndarray) -> np.ndarray:
     return w
 
 
+_RANK_TOL = 1e-15        # singular values kept in the factorized series (relative to the first)
+
+
+def _factorize(coef: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rank-r form of a coefficient stack: C_k = sum_j U[k, j] B_j for all k.
+
+    The stack as a (K, n^2) matrix has a low numerical rank (the entries of L(X)^-1 are smooth
+    functions of X sharing few shapes): a truncated SVD keeping the singular values above
+    1e-15 of the largest gives B (r, n, n) and U (K, r) with r < K, and the series
+    sum_k T_k C_k = sum_j (T U)_j B_j costs r n^2 instead of K n^2 multiply-adds. The
+    truncation error is round-off next to the 1e-11 of the fit.
+    """
+    k, n, _ = coef.shape
+    if n == 0:
+        return np.zeros((1, 0, 0)), np.zeros((k, 1))
+    u, sv, vt = np.linalg.svd(coef.reshape(k, n * n), full_matrices=False)
+    r = max(1, int(np.sum(sv > _RANK_TOL * sv[0])))
+    basis = np.ascontiguousarray((sv[:r, None] * vt[:r]).reshape(r, n, n))
+    umap = np.ascontiguousarray(u[:, :r])
+    for a in (basis, umap):
+        a.setflags(write=False)
+    return basis, umap
+
+
 class InverseInfluence:
     """X -> Lc(X)^-1, Ls(X)^-1 on [0, x_max] as precomputed Chebyshev series in X.
 
@@ -575,7 +599,10 @@ class InverseInfluence:
     it. The convergence rate is set by the complex zeros of det L(X) nearest the interval; for
     large M they lie just beyond X = 1 (e.g. X ~ 1.03 for M = 15, S = 7), hence the degrees.
 
-    Fits are cached per (M, S, x_max, degree, tol), so building again is free.
+    Fits are cached per (M, S, x_max, degree, tol), so building again is free. ``apply`` and
+    ``apply_unchecked`` evaluate the series in factorized form (see ``_factorize``: rank
+    ``rank_c`` and ``rank_s`` instead of K terms, e.g. 27 of 49 and 28 of 35 at M = 9, S = 3);
+    ``matrices`` sums it term by term.
 
     Parameters
     ----------
@@ -595,6 +622,8 @@ class InverseInfluence:
         Highest Chebyshev index used for the cosine and sine blocks.
     error_c, error_s : float
         Relative error reached on the check grid.
+    rank_c, rank_s : int
+        Numerical rank of each coefficient stack (terms of the factorized series).
     """
 
     def __init__(
@@ -624,8 +653,11 @@ class InverseInfluence:
         self.degree_s = coef_s.shape[0] - 1
         self.error_c = err_c
         self.error_s = err_s
-        self._wc = _stack(coef_c)
-        self._ws = _stack(coef_s)
+        self.basis_c, self.map_c = _factorize(coef_c)     # (r, n, n), (K, r)
+        self.basis_s, self.map_s = _factorize(coef_s)
+        self.rank_c, self.rank_s = self.basis_c.shape[0], self.basis_s.shape[0]
+        self._wc = _stack(self.basis_c)
+        self._ws = _stack(self.basis_s)
         self._k = np.arange(max(self.degree_c, self.degree_s) + 1, dtype=float)
 
     def __repr__(self) -> str:
@@ -679,8 +711,8 @@ class InverseInfluence:
         # T_k(t) = cos(k arccos t) on [-1, 1]: one vectorized call instead of the recurrence
         tb = np.cos(np.arccos(self._t(x))[:, None] * np.arange(max(kc, ks)))
         return (
-            self._apply_block(self._wc, kc, tb, alpha_c),
-            self._apply_block(self._ws, ks, tb, alpha_s),
+            self._apply_block(self._wc, self.rank_c, tb[:, :kc] @ self.map_c, alpha_c),
+            self._apply_block(self._ws, self.rank_s, tb[:, :ks] @ self.map_s, alpha_s),
         )
 
     def apply_unchecked(self, x: np.ndarray, alpha: np.ndarray) -> np.ndarray:
@@ -692,9 +724,11 @@ class InverseInfluence:
         tb = np.cos(np.arccos((2.0 / self.x_max) * xc - 1.0)[:, None] * self._k)
         nc = self.n_cos
         out = np.empty(alpha.shape, dtype=np.result_type(alpha, tb))
-        out[:, :nc] = self._apply_block(self._wc, kc, tb, alpha[:, :nc])
+        out[:, :nc] = self._apply_block(self._wc, self.rank_c, tb[:, :kc] @ self.map_c,
+                                        alpha[:, :nc])
         if self.n_sin:
-            out[:, nc:] = self._apply_block(self._ws, ks, tb, alpha[:, nc:])
+            out[:, nc:] = self._apply_block(self._ws, self.rank_s, tb[:, :ks] @ self.map_s,
+                                            alpha[:, nc:])
         return out
 
     def matrices(self, x: complex) -> tuple[np.ndarray, np.ndarray]:
