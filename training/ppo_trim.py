@@ -6,7 +6,7 @@ and flight condition, flight conditions sampled per episode; then flies the same
 episodes with the deterministic policy and with :class:`envs.PITrimController`, and writes the
 trim residuals to JSON.
 
-    python training/ppo_trim.py                        # light rotor, 20k steps (~1-2 min)
+    python training/ppo_trim.py                        # light rotor, 20k steps (~12 s)
     python training/ppo_trim.py --rotor baseline --timesteps 200000 --num-envs 64
 
 ``--rotor light`` is the 2-2-0 elastic blade with Pitt-Peters inflow and 24 integrator steps
