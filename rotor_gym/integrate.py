@@ -104,6 +104,11 @@ def step(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, method: str | Non
     return e2x + (h / 6) * (lin_e(lin_e(k1) + 2 * (k2 + k3)) + k4)
 
 
+def _check_steps(n_steps: int, low: int) -> None:
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < low:
+        raise ValueError(f"n_steps must be an integer >= {low}, got {n_steps!r}")
+
+
 def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_steps: int = 1,
               record: bool = False, method: str | None = None):
     """Integrate ``n_steps`` fixed steps from (psi0, x0) with controls held at ``u``.
@@ -117,6 +122,7 @@ def propagate(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=0.0, n_step
     x = np.asarray(x0)
     if x.ndim != 2 or x.shape[1] != sysm.n_states:
         raise ValueError(f"x0 must have shape (B, {sysm.n_states}), got {x.shape}")
+    _check_steps(n_steps, 0)
     method = method or sysm.config.numerics.integrator
     if method == "lawson-rk4" and kernel.uses_kernel(sysm, x, np.asarray(u)):
         return kernel.propagate(sysm, x, u, psi0, n_steps, record)
@@ -175,6 +181,7 @@ def propagate_with_loads(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray, psi0=
     step's first stage), so they cost almost nothing extra there.
     """
     x = np.asarray(x0)
+    _check_steps(n_steps, 1)
     if (sysm.config.numerics.integrator == "lawson-rk4" and x.ndim == 2
             and x.shape[1] == sysm.n_states and kernel.uses_kernel(sysm, x, np.asarray(u))):
         return kernel.propagate(sysm, x, u, psi0, n_steps, record=True, mean_loads=True)

@@ -189,3 +189,14 @@ def test_kernel_threads_work_in_a_forked_child(monkeypatch):
         child.kill()
     assert not alive, "the forked child hung in the kernel's thread pool"
     assert queue.get(timeout=5) == parent
+
+
+@pytest.mark.parametrize("n_steps", [-1, 1.5, True])
+def test_step_counts_are_validated(n_steps):
+    fast, _ = _pair("uniform")
+    x = fast.zero_state(1)
+    u = np.zeros((1, 4))
+    with pytest.raises(ValueError, match="n_steps"):
+        propagate(fast, x, u, 0.0, n_steps)
+    with pytest.raises(ValueError, match="n_steps"):
+        propagate_with_loads(fast, x, u, 0.0, 0 if n_steps is True else n_steps)
