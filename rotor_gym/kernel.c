@@ -74,7 +74,7 @@ static int work_alloc(const rg_model *m, rg_work *w) {
     int nsin = m->nw - m->n_cos;
     if (nsin * nsin > nl) nl = nsin * nsin;
     if (nl < 1) nl = 1;
-    size_t total = (size_t)m->ncols + 15 * (size_t)G + (size_t)m->nfields
+    size_t total = (size_t)m->ncols + 13 * (size_t)G + (size_t)m->nfields
                    + (size_t)m->Q * nwc + 2 * (size_t)(m->max_r + 1) + 2 * (size_t)nwc
                    + (size_t)nl + 2 * (size_t)m->n + 8 * (size_t)m->nstate
                    + (size_t)(m->rank_c > m->rank_s ? m->rank_c : m->rank_s) + 1;
@@ -88,7 +88,6 @@ static int work_alloc(const rg_model *m, rg_work *w) {
         *per_point[k] = p;
         p += G;
     }
-    p += 2 * G; /* spare */
     w->fields = p; p += m->nfields;
     w->tab = p; p += (size_t)m->Q * nwc;
     w->cosr = p; p += m->max_r + 1;
@@ -457,7 +456,7 @@ int rg_propagate(const rg_model *m, int B, int b0, int b1, int n_steps, double h
     for (int b = b0; b < b1; b++) {
         const double *ub = u + 4 * (size_t)b;
         const double *aw = Aw + (size_t)b * wake_stride, *ew = Ew + (size_t)b * wake_stride;
-        double *x = record ? out + (size_t)b * N : out + (size_t)b * N;
+        double *x = out + (size_t)b * N;   /* slot 0 of the record, or the result */
         memcpy(x, x0 + (size_t)b * N, N * sizeof(double));
         double *cur = x;
         double hub[6], lsum[6] = {0, 0, 0, 0, 0, 0};

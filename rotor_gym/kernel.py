@@ -12,7 +12,7 @@ Which form runs is ``numerics.kernel``:
 - ``"auto"`` (default): the compiled kernel for real states whenever it is built, numpy
   otherwise (complex-step Jacobians, the ``rk4`` and ``adaptive`` integrators always use numpy);
 - ``"numpy"``: always the Python reference;
-- ``"compiled"``: like ``"auto"``, but building a rotor fails if the kernel is not built.
+- ``"compiled"``: like ``"auto"``, but the configuration is refused if the kernel is not built.
 
 The extension ``rotor_gym._kernel`` is compiled by ``pip install`` (setuptools, any C99
 compiler) and is optional: without a compiler the package installs and runs on numpy alone.
@@ -222,6 +222,15 @@ def _row_spans(mat: np.ndarray) -> np.ndarray:
     return out
 
 
+def _states(x: Any, sysm: Any, name: str) -> np.ndarray:
+    """States as a contiguous float64 (B, n_states) array: the C code trusts the shape, so a
+    wrong one is refused here (by name) instead of being read past its end."""
+    x = _f64(x)
+    if x.ndim != 2 or x.shape[1] != sysm.n_states:
+        raise ValueError(f"{name} must have shape (B, {sysm.n_states}), got {x.shape}")
+    return x
+
+
 def _batch(value: Any, bsz: int) -> np.ndarray:
     return _f64(np.broadcast_to(np.asarray(value, dtype=float), (bsz,)))
 
@@ -259,7 +268,7 @@ def propagate(sysm: Any, x0: np.ndarray, u: np.ndarray, psi0: Any, n_steps: int,
     if f is None:
         raise ValueError("this RotorSystem was made with with_flight(..., "
                          "integrating_factor=False) and cannot be integrated")
-    x0 = _f64(x0)
+    x0 = _states(x0, sysm, "x0")
     bsz, n = x0.shape
     u = _f64(np.broadcast_to(u, (bsz, 4)))
     a0, e0 = _f64(f.a_blade), _f64(f.e_blade)
@@ -284,7 +293,7 @@ def propagate(sysm: Any, x0: np.ndarray, u: np.ndarray, psi0: Any, n_steps: int,
 
 def _evaluate(sysm: Any, psi: Any, x: np.ndarray, u: np.ndarray, hub: bool) -> np.ndarray:
     model, _keep = _model(sysm)
-    x = _f64(x)
+    x = _states(x, sysm, "x")
     bsz = x.shape[0]
     u = _f64(np.broadcast_to(u, (bsz, 4)))
     out = np.empty((bsz, 6 if hub else sysm.n_states))

@@ -200,3 +200,17 @@ def test_step_counts_are_validated(n_steps):
         propagate(fast, x, u, 0.0, n_steps)
     with pytest.raises(ValueError, match="n_steps"):
         propagate_with_loads(fast, x, u, 0.0, 0 if n_steps is True else n_steps)
+
+
+@needs_kernel
+def test_kernel_refuses_states_of_the_wrong_shape():
+    """The C code trusts array shapes; a wrong one is refused by name before it is read."""
+    fast, _ = _pair("pitt-peters")
+    bad = np.zeros((2, fast.n_states - 1))
+    u = np.zeros((2, 4))
+    with pytest.raises(ValueError, match="x must have shape"):
+        hub_loads(0.0, bad, u, fast)
+    with pytest.raises(ValueError, match="x must have shape"):
+        kernel.rhs(0.0, bad, u, fast)
+    with pytest.raises(ValueError, match="x0 must have shape"):
+        kernel.propagate(fast, bad, u, 0.0, 2, record=False)
