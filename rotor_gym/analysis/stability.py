@@ -189,12 +189,14 @@ def _identify(sysm, eta, vec, traj_d, period, permute) -> tuple[Mode, ...]:
     n, nb, q, nm = sysm.n_states, sysm.n_blade_states, sysm.n_blades, sysm.n_modes
     steps = traj_d.shape[0] - 1
     psi = sysm.lawson_step * np.arange(steps + 1)
-    # eigen-solutions along the period: x_v(psi) = Phi(psi) v
-    sol = np.einsum("tji,jk->tki", traj_d, vec)          # (t, mode, n); traj_d[t, j]: e_j response
-    blades = sol[..., :nb].reshape(steps + 1, n, q, 2, nm)[..., 0, :]   # displacements
+    # eigen-solutions along the period, blade displacements only: x_v(psi) = Phi(psi) v,
+    # traj_d[t, j] the response to e_j (a matrix product: einsum's loop took 20 % of floquet)
+    disp = np.arange(nb).reshape(q, 2, nm)[:, 0, :].ravel()      # blade displacement states
+    blades = (np.swapaxes(traj_d[:, :, disp], 1, 2) @ vec)        # (t, Q nm, mode)
+    blades = np.swapaxes(blades, 1, 2).reshape(steps + 1, n, q, nm)
     weight = np.sqrt(np.maximum(np.diag(structural_stiffness(sysm)), 1e-12))
     tmat = mbc_matrix(q, psi)                            # (t, Q, Q)
-    mb = np.einsum("tkq,tmqj->tmkj", tmat, blades) * weight       # (t, mode, Q, nm)
+    mb = (tmat[:, None] @ blades) * weight               # (t, mode, Q, nm)
     # ambiguity of Im(eta): modulo 2 pi / period; dominant harmonic of the periodic part
     omega_p = 2 * np.pi / period
     decay = np.exp(-np.outer(psi, eta))                  # (t, mode)
@@ -230,7 +232,7 @@ def _identify(sysm, eta, vec, traj_d, period, permute) -> tuple[Mode, ...]:
         mb0 = spec[kbest, cols] / steps                  # (mode, Q, nm)
     wake_part = np.linalg.norm(vec[nb:], axis=0)
     blade_part = np.linalg.norm(mb0.reshape(n, -1), axis=1)
-    vel = sol[0, :, :nb].reshape(n, q, 2, nm)[:, :, 1, :]
+    vel = (traj_d[0, :, :nb].T @ vec).T.reshape(n, q, 2, nm)[:, :, 1, :]
     blade_part = np.sqrt(blade_part**2 + np.linalg.norm(vel.reshape(n, -1), axis=1) ** 2)
     n_struct = 2 * q * nm
     frac = blade_part / (blade_part + wake_part + 1e-300)

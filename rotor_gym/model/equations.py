@@ -36,6 +36,12 @@ WAKE_KINDS = {"uniform": 0, "pitt-peters": 1, "peters-he": 2}
 # across thread splits; NaN and infinity keep their IEEE meaning (dead rotors, finite checks).
 _FASTMATH = {"contract"}
 _jit = njit(cache=True, nogil=True, fastmath=_FASTMATH)
+# The functions of one evaluation neither allocate nor keep arrays, so they are compiled without
+# numba's reference counting: with it, every call that passes the Model and Work tuples
+# (about 70 arrays) counted each array up and down with atomic instructions, about a third of
+# the run time of a small rotor. Only the drivers (propagate_batch, evaluate_batch, make_work)
+# allocate, and they keep every array alive while the evaluations run.
+_jit_flat = njit(cache=True, nogil=True, fastmath=_FASTMATH, _nrt=False)
 
 
 class Model(NamedTuple):
@@ -108,7 +114,7 @@ class Model(NamedTuple):
     k_lift_nc: float
     k_pitch_damping: float
     S_lin: np.ndarray       # (2n, ncols)
-    PT: np.ndarray          # (n, nfields)
+    P: np.ndarray           # (nfields, n) projection of the nonlinear fields
     run_s: np.ndarray       # (Ns, Ns) running integral, transposed
     ws: np.ndarray
     xs: np.ndarray
@@ -124,24 +130,30 @@ class Model(NamedTuple):
     w_phi: np.ndarray       # (nw, Na) radial inflow shapes
     w_G: np.ndarray         # (Na, nw) load -> state forcing, factors folded in
     w_kinv: np.ndarray      # (nw)
-    cheb_c: np.ndarray      # (rank_c, n_cos, n_cos)
+    cheb_c: np.ndarray      # (rank_c, n_cos, n_cos) basis B_j, transposed: [j, c, i] = B_j[i, c]
     cheb_s: np.ndarray
     map_c: np.ndarray       # (kc, rank_c)
     map_s: np.ndarray
-    A0: np.ndarray          # (2n, 2n) one blade's structural operator
-    E0: np.ndarray          # exp(A0 h / 2)
+    A0T: np.ndarray         # (2n, 2n) one blade's structural operator A0, transposed
+    E0T: np.ndarray         # exp(A0 h / 2), transposed
     spans: np.ndarray       # (2n, K, 2) int: nonzero column ranges [lo, hi) of each S_lin row
     tw_s: np.ndarray        # (2, Ns) sin, cos of 2 theta_tw x at the structural points
     tw_b: np.ndarray        # (2, Nb) at the bending stations
     tw_a: np.ndarray        # (2, Na) at the aerodynamic points
 
 
-@_jit
+@_jit_flat
 def _harmonics_row(m, psi, row):
     """cos(r psi) for cosine wake states, sin(r psi) for sine states (exact angles)."""
+    w_r, w_sine = m.w_r, m.w_sine
+    r_last, s_last, val = -1.0, -1.0, 0.0
     for j in range(m.nw):
-        a = m.w_r[j] * psi
-        row[j] = math.sin(a) if m.w_sine[j] != 0.0 else math.cos(a)
+        # the S states of a harmonic are adjacent: one library call per harmonic and kind
+        if w_r[j] != r_last or w_sine[j] != s_last:
+            r_last, s_last = w_r[j], w_sine[j]
+            a = r_last * psi
+            val = math.sin(a) if s_last != 0.0 else math.cos(a)
+        row[j] = val
 
 
 def _inverse_influence(m, X, z, out, w):
@@ -150,7 +162,8 @@ def _inverse_influence(m, X, z, out, w):
     _inverse_influence_generic(m, X, z, out, w.coef, w.lmat)
 
 
-@overload(_inverse_influence, jit_options={"cache": True, "nogil": True, "fastmath": _FASTMATH})
+@overload(_inverse_influence, jit_options={"cache": True, "nogil": True, "fastmath": _FASTMATH,
+                                            "_nrt": False})
 def _inverse_influence_dispatch(m, X, z, out, w):
     if isinstance(z.dtype, types.Complex):
         def impl(m, X, z, out, w):
@@ -165,7 +178,7 @@ def _inverse_influence_dispatch(m, X, z, out, w):
     return impl
 
 
-@_jit
+@_jit_flat
 def _wake_block(m, blk):
     """The cosine (blk 0) or sine (blk 1) block of the Peters-He states: its size, first
     state, Chebyshev terms, factorized rank, basis B_j and map (C_k = sum_j map[k, j] B_j)."""
@@ -174,19 +187,21 @@ def _wake_block(m, blk):
     return m.n_cos, 0, m.kc, m.rank_c, m.cheb_c, m.map_c
 
 
-@_jit
-def _cheb_coefficients(m, blk, xr):
-    """a_j(X) and a_j'(X) = d a_j / dX at a real X (clamped to x_max: derivative 0), for the
-    cosine (blk 0) or sine (blk 1) block: T_k(t) = cos(k theta), T_k'(t) = k sin(k theta) /
-    sin(theta), t = cos(theta) = 2 X / x_max - 1 (limits k^2 (+-1)^(k+1) at t = +-1)."""
+@_jit_flat
+def _cheb_coefficients(m, blk, xr, a, ap):
+    """a_j(X) and a_j'(X) = d a_j / dX, into ``a``, ``ap``, at a real X (clamped to x_max:
+    derivative 0), for the cosine (blk 0) or sine (blk 1) block: T_k(t) = cos(k theta),
+    T_k'(t) = k sin(k theta) / sin(theta), t = cos(theta) = 2 X / x_max - 1 (limits
+    k^2 (+-1)^(k+1) at t = +-1)."""
     _, _, kk, rank, _, umap = _wake_block(m, blk)
     clamped = xr > m.x_max
     t = (2.0 / m.x_max) * (m.x_max if clamped else xr) - 1.0
     t = min(1.0, max(-1.0, t))
     th = math.acos(t)
     st = math.sin(th)
-    a = np.zeros(max(rank, 1))
-    ap = np.zeros(max(rank, 1))
+    for j in range(rank):
+        a[j] = 0.0
+        ap[j] = 0.0
     for k in range(kk):
         tk = math.cos(k * th)
         if st > 1e-8:
@@ -198,10 +213,9 @@ def _cheb_coefficients(m, blk, xr):
         for j in range(rank):
             a[j] += tk * umap[k, j]
             ap[j] += dk * (2.0 / m.x_max) * umap[k, j]
-    return a, ap
 
 
-@_jit
+@_jit_flat
 def _inverse_influence_shared(m, X, z, out, w):
     """L(X)^-1 z for a complex state, to first order in the imaginary parts (exact for complex
     step, whose imaginary parts are ~1e-30): with X = X_r + i X_i, z = z_r + i z_i,
@@ -210,56 +224,66 @@ def _inverse_influence_shared(m, X, z, out, w):
     shares: they are kept in ``w`` and reused while X_r and z_r stay the same, so each further
     direction costs one real matrix-vector product instead of the whole series."""
     xr, xi = X.real, X.imag
+    cache_x, cache_zr, cache_ar, cache_arz, cache_apz, bz = (
+        w.cache_x, w.cache_zr, w.cache_ar, w.cache_arz, w.cache_apz, w.cache_bz)
     nw = m.nw
-    hit = xr == w.cache_x[0]
+    hit = xr == cache_x[0]
     if hit:
         scale = 0.0
         diff = 0.0
         for j in range(nw):
-            scale = max(scale, abs(w.cache_zr[j]))
-            diff = max(diff, abs(z[j].real - w.cache_zr[j]))
+            scale = max(scale, abs(cache_zr[j]))
+            diff = max(diff, abs(z[j].real - cache_zr[j]))
         hit = diff <= 1e-14 * scale
     if not hit:
         for blk in range(2):
             nb, off, _, rank, basis, _ = _wake_block(m, blk)
             if nb == 0:
                 continue
-            a, ap = _cheb_coefficients(m, blk, xr)
-            ar = w.cache_ar[blk]
+            a, ap = w.cache_a, w.cache_ap
+            _cheb_coefficients(m, blk, xr, a, ap)
+            # ar = A^T = sum_j a_j B_j^T (basis stored transposed); sums column by column,
+            # each row's in the order of c
+            ar = cache_ar[blk]
+            for c in range(nb):
+                for i in range(nb):
+                    ar[c, i] = 0.0
             for i in range(nb):
-                for c in range(nb):
-                    ar[i, c] = 0.0
-            for i in range(nb):
-                w.cache_arz[off + i] = 0.0
-                w.cache_apz[off + i] = 0.0
+                cache_arz[off + i] = 0.0
+                cache_apz[off + i] = 0.0
             for j in range(rank):
                 aj, apj = a[j], ap[j]
                 for i in range(nb):
-                    acc = 0.0
-                    for c in range(nb):
-                        bij = basis[j, i, c]
-                        ar[i, c] += aj * bij
-                        acc += bij * z[off + c].real
-                    w.cache_apz[off + i] += apj * acc
-            for i in range(nb):
-                acc = 0.0
+                    bz[i] = 0.0
                 for c in range(nb):
-                    acc += ar[i, c] * z[off + c].real
-                w.cache_arz[off + i] = acc
+                    zc = z[off + c].real
+                    for i in range(nb):
+                        bjc = basis[j, c, i]
+                        ar[c, i] += aj * bjc
+                        bz[i] += bjc * zc
+                for i in range(nb):
+                    cache_apz[off + i] += apj * bz[i]
+            for c in range(nb):
+                zc = z[off + c].real
+                for i in range(nb):
+                    cache_arz[off + i] += ar[c, i] * zc
         for j in range(nw):
-            w.cache_zr[j] = z[j].real
-        w.cache_x[0] = xr
+            cache_zr[j] = z[j].real
+        cache_x[0] = xr
     for blk in range(2):
         nb, off = _wake_block(m, blk)[:2]
-        ar = w.cache_ar[blk]
+        ar = cache_ar[blk]
         for i in range(nb):
-            acc = 0.0
-            for c in range(nb):
-                acc += ar[i, c] * z[off + c].imag
-            out[off + i] = complex(w.cache_arz[off + i], acc + xi * w.cache_apz[off + i])
+            bz[i] = 0.0
+        for c in range(nb):
+            zc = z[off + c].imag
+            for i in range(nb):
+                bz[i] += ar[c, i] * zc
+        for i in range(nb):
+            out[off + i] = complex(cache_arz[off + i], bz[i] + xi * cache_apz[off + i])
 
 
-@_jit
+@_jit_flat
 def _inverse_influence_generic(m, X, z, out, coef, lmat):
     """out = L(X)^-1 z: Pitt-Peters in closed form, Peters-He by its factorized Chebyshev
     series L^-1 = sum_j a_j(X) B_j, a_j = sum_k T_k(t) map[k, j], t = 2 X / x_max - 1."""
@@ -284,22 +308,25 @@ def _inverse_influence_generic(m, X, z, out, coef, lmat):
             tk = np.cos(k * th) if k else 1.0
             for j in range(rank):
                 coef[j] += tk * umap[k, j]
-        for i in range(nb):
-            for c in range(nb):
-                lmat[i, c] = 0.0
+        # lmat = (L^-1)^T = sum_j a_j B_j^T (basis stored transposed), then L^-1 z column by
+        # column (each row's sum in the order of c)
+        for c in range(nb):
+            for i in range(nb):
+                lmat[c, i] = 0.0
         for j in range(rank):
             aj = coef[j]
-            for i in range(nb):
-                for c in range(nb):
-                    lmat[i, c] += aj * basis[j, i, c]
-        for i in range(nb):
-            acc = 0.0 * lmat[0, 0]
             for c in range(nb):
-                acc += lmat[i, c] * z[off + c]
-            out[off + i] = acc
+                for i in range(nb):
+                    lmat[c, i] += aj * basis[j, c, i]
+        for i in range(nb):
+            out[off + i] = 0.0 * lmat[0, 0]
+        for c in range(nb):
+            zc = z[off + c]
+            for i in range(nb):
+                out[off + i] += lmat[c, i] * zc
 
 
-@_jit
+@_jit_flat
 def _double_angles(theta2, twist, x, phi, tw, has_torsion, s2, c2, G):
     """sin, cos of 2 (theta + theta_tw x + phi) at G points (theta2 = 2 theta). Without
     torsion (phi = 0) by angle addition from ``tw`` (2, G) = sin, cos of 2 theta_tw x: two
@@ -316,7 +343,7 @@ def _double_angles(theta2, twist, x, phi, tw, has_torsion, s2, c2, G):
         c2[g] = c0 * tw[1, g] - s0 * tw[0, g]
 
 
-@_jit
+@_jit_flat
 def _add_section_load(t, g1, g2, g3, r1, r2, r3, wt):
     """t += w (g, r x g): a section force (blade frame) at position r and its moment."""
     t[0] += g1 * wt
@@ -365,9 +392,12 @@ class Work(NamedTuple):
     # same real X and z (a complex-step batch: all its directions have the same real part)
     cache_x: np.ndarray     # (1,) real X of the cached entry (NaN: none)
     cache_zr: np.ndarray    # (nw,) real z of the cached entry
-    cache_ar: np.ndarray    # (2, nl, nl) L^-1 at the real X, cosine and sine blocks
+    cache_ar: np.ndarray    # (2, nl, nl) L^-1 at the real X, transposed: cosine, sine blocks
     cache_arz: np.ndarray   # (nw,) L^-1 z_r
     cache_apz: np.ndarray   # (nw,) d(L^-1)/dX z_r
+    cache_bz: np.ndarray    # (nl,) real scratch of the products above
+    cache_a: np.ndarray     # (rank,) a_j(X_r), the Chebyshev coefficients
+    cache_ap: np.ndarray    # (rank,) a_j'(X_r)
 
 
 @_jit
@@ -389,10 +419,11 @@ def make_work(m, like):
                 np.zeros(m.nstate, dt), np.zeros(m.nstate, dt), np.zeros(m.nstate, dt),
                 np.zeros(m.nstate, dt), np.zeros(m.nstate, dt), np.zeros(1, dt),
                 np.zeros((1, 12, 1), dt), np.full(1, np.nan), np.zeros(nw),
-                np.zeros((2, nl, nl)), np.zeros(nw), np.zeros(nw))
+                np.zeros((2, nl, nl)), np.zeros(nw), np.zeros(nw), np.zeros(nl),
+                np.zeros(max(m.rank_c, m.rank_s, 1)), np.zeros(max(m.rank_c, m.rank_s, 1)))
 
 
-@_jit
+@_jit_flat
 def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_sections,
                sections, w):
     """One rotor at azimuth psi: the state derivative into ``dx`` (if ``want_dx``) and the
@@ -416,10 +447,18 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
     if want_dx:
         for j in range(nw):
             dx[m.nbs + j] = zero
+    # arrays bound to locals once: an attribute of the Model / Work tuples read inside a loop
+    # costs an atomic reference-count increment and decrement per iteration
+    blade_psi, spans, S_lin, ws, run_s, xs, xa = (
+        m.blade_psi, m.spans, m.S_lin, m.ws, m.run_s, m.xs, m.xa)
+    wa, P, c_theta, force0, minv, w_phi, w_kinv = (
+        m.wa, m.P, m.c_theta, m.force0, m.minv, m.w_phi, m.w_kinv)
+    integ, udot, tail, lw, s2, c2, qdd = w.integ, w.udot, w.tail, w.lw, w.s2, w.c2, w.qdd
+    s2b_buf, c2b_buf, s2a_buf, c2a_buf = w.s2b, w.c2b, w.s2a, w.c2a
     f = w.f
     for q in range(m.Q):
         xo = q * n2
-        psi_q = psi + m.blade_psi[q]
+        psi_q = psi + blade_psi[q]
         cpsi, spsi = math.cos(psi_q), math.sin(psi_q)
         cyc = u[1] * cpsi + u[2] * spsi
         th_ctrl = u[0] + cyc
@@ -430,43 +469,43 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             xi = x[xo + i]
             if xi == 0.0:
                 continue
-            for k in range(m.spans.shape[1]):          # a flap state has no lag fields, ...
-                for j in range(m.spans[i, k, 0], m.spans[i, k, 1]):
-                    f[j] += xi * m.S_lin[i, j]
+            for k in range(spans.shape[1]):          # a flap state has no lag fields, ...
+                for j in range(spans[i, k, 0], spans[i, k, 1]):
+                    f[j] += xi * S_lin[i, j]
         # foreshortening rate u_dot = -int_0^x (v' v_dot' + w' w_dot') and the Coriolis tension
         vd_int = zero
         for g in range(Ns):
-            w.integ[g] = (f[m.o_vp_s + g] * f[m.o_vpd_s + g]
-                          + f[m.o_wp_s + g] * f[m.o_wpd_s + g])
-            w.udot[g] = zero
-            w.tail[g] = zero
-            vd_int += f[m.o_vd_s + g] * m.ws[g]
+            integ[g] = (f[m.o_vp_s + g] * f[m.o_vpd_s + g]
+                        + f[m.o_wp_s + g] * f[m.o_wpd_s + g])
+            udot[g] = zero
+            tail[g] = zero
+            vd_int += f[m.o_vd_s + g] * ws[g]
         for h in range(Ns):
-            a = w.integ[h]
+            a = integ[h]
             b = f[m.o_vd_s + h]
             for g in range(Ns):
-                w.udot[g] += a * m.run_s[h, g]
-                w.tail[g] += b * m.run_s[h, g]
+                udot[g] += a * run_s[h, g]
+                tail[g] += b * run_s[h, g]
         fl = w.fields
         o_s2, o_aw, o_av = Ns, 2 * Ns, 3 * Ns
         o_p = 4 * Ns
         o_r, o_m = o_p + Nb, o_p + 2 * Nb
         o_f3 = o_p + 3 * Nb
         o_f2, o_fm = o_f3 + Na, o_f3 + 2 * Na
-        _double_angles(2.0 * th_ctrl, m.twist, m.xs, f[m.o_phi_s:m.o_phi_s + Ns], m.tw_s,
-                       m.has_torsion, w.s2, w.c2, Ns)
+        _double_angles(2.0 * th_ctrl, m.twist, xs, f[m.o_phi_s:m.o_phi_s + Ns], m.tw_s,
+                       m.has_torsion, s2, c2, Ns)
         for g in range(Ns):
-            tl = vd_int - w.tail[g]
-            fl[g] = -w.udot[g]
-            fl[o_s2 + g] = w.s2[g]
+            tl = vd_int - tail[g]
+            fl[g] = -udot[g]
+            fl[o_s2 + g] = s2[g]
             fl[o_aw + g] = tl * f[m.o_wp_s + g]
             fl[o_av + g] = tl * f[m.o_vp_s + g]
-        s2b, c2b = w.s2, w.c2
+        s2b, c2b = s2, c2
         if not m.shared_angles:
             _double_angles(2.0 * m.coupling * th_ctrl, m.twist, m.bx,
-                           f[m.o_phi_b:m.o_phi_b + Nb], m.tw_b, m.has_torsion, w.s2b, w.c2b,
-                           Nb)
-            s2b, c2b = w.s2b, w.c2b
+                           f[m.o_phi_b:m.o_phi_b + Nb], m.tw_b, m.has_torsion, s2b_buf,
+                           c2b_buf, Nb)
+            s2b, c2b = s2b_buf, c2b_buf
         for g in range(Nb):
             kw, kv = f[m.o_kw + g], f[m.o_kv + g]
             p = kw * c2b[g] - kv * s2b[g]
@@ -484,15 +523,15 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             for j in range(nw):
                 c = x[m.nbs + j] * tab[j]
                 for g in range(Na):
-                    lam[g] += c * m.w_phi[j, g]
+                    lam[g] += c * w_phi[j, g]
         else:
             for g in range(Na):
                 lam[g] = lam_f + held
-        s2a, c2a = w.s2, w.c2
+        s2a, c2a = s2, c2
         if not m.shared_angles:
-            _double_angles(2.0 * th_ctrl, m.twist, m.xa, f[m.o_phi_a:m.o_phi_a + Na], m.tw_a,
-                           m.has_torsion, w.s2a, w.c2a, Na)
-            s2a, c2a = w.s2a, w.c2a
+            _double_angles(2.0 * th_ctrl, m.twist, xa, f[m.o_phi_a:m.o_phi_a + Na], m.tw_a,
+                           m.has_torsion, s2a_buf, c2a_buf, Na)
+            s2a, c2a = s2a_buf, c2a_buf
         thd_ctrl = u[2] * cpsi - u[1] * spsi          # control pitch rate
         mu_c = mu * cpsi
         for g in range(Na):
@@ -501,12 +540,12 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             u_r = cb * (mu_c + v_a)                   # radial flow on the blade
             if sb != 0.0:
                 u_r = u_r - sb * lam[g]
-            ut = (cb * m.xa[g] + mu * spsi) + f[m.o_vd_a + g] + vp_a * u_r
+            ut = (cb * xa[g] + mu * spsi) + f[m.o_vd_a + g] + vp_a * u_r
             up = f[m.o_wd_a + g] + cb * lam[g] + wp_a * u_r
             if sb != 0.0:
                 ut = ut - sb * w_a
                 up = up + sb * (v_a + mu_c)
-            th_a = th_ctrl + m.twist * m.xa[g] + f[m.o_phi_a + g]
+            th_a = th_ctrl + m.twist * xa[g] + f[m.o_phi_a + g]
             thd = 0.0 * up
             if m.pitch_rate:
                 # section pitch rate: control, elastic torsion, kinematic sin bp + cos bp w'
@@ -519,7 +558,7 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
                 fl[o_f2 + g] = 0.0 * up
                 if m.has_moment:
                     fl[o_fm + g] = 0.0 * up
-                w.lw[g] = 0.0 * up
+                lw[g] = 0.0 * up
                 continue
             ut2, up2 = ut * ut, up * up
             u2 = ut2 + up2
@@ -541,29 +580,33 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             fl[o_f2 + g] = f2
             if m.has_moment:
                 fl[o_fm + g] = moment
-            w.lw[g] = (m.load_to_wake * cb) * f3 * m.wa[g]
+            lw[g] = (m.load_to_wake * cb) * f3 * wa[g]
             if want_sections:
                 sec = sections[q]
                 sec[0, g], sec[1, g], sec[2, g], sec[3, g] = f2, f3, vp_a, wp_a
                 sec[4, g], sec[5, g], sec[6, g], sec[7, g] = v_a, w_a, lam[g], ut
                 sec[8, g], sec[9, g], sec[10, g] = up, th_a, f[m.o_phi_a + g]
         # modal forces: linear part + nonlinear fields projected + pitch inertia + precone
+        # (column by column, so that the n sums run side by side: each keeps its order)
         for i in range(n):
-            acc = zero
-            for k in range(m.nfields):
-                acc += fl[k] * m.PT[i, k]
-            force = f[m.nS + i] + acc + cyc * m.c_theta[i] + m.force0[i]
-            w.qdd[i] = force * m.minv[i]
+            qdd[i] = zero
+        for k in range(m.nfields):
+            a = fl[k]
+            for i in range(n):
+                qdd[i] += a * P[k, i]
+        for i in range(n):
+            force = f[m.nS + i] + qdd[i] + cyc * c_theta[i] + force0[i]
+            qdd[i] = force * minv[i]
         if want_sections:
             sec = sections[q]
             for i in range(n):
-                sec[11, i] = w.qdd[i]
+                sec[11, i] = qdd[i]
         if want_dx:
             for i in range(n):
                 dx[xo + i] = x[xo + n + i]
-                dx[xo + n + i] = w.qdd[i]
+                dx[xo + n + i] = qdd[i]
             if nw > 0:
-                add_wake_forcing(m, tab, w.lw, w.tau, dx[m.nbs:])
+                add_wake_forcing(m, tab, lw, w.tau, dx[m.nbs:])
         if want_hub:
             # force summation: aerodynamic then inertial section loads (blade frame)
             t = w.hub
@@ -572,21 +615,21 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             for g in range(Na):
                 g2, g3 = fl[o_f2 + g], fl[o_f3 + g]
                 g1 = -(f[m.o_vp_a + g] * g2 + f[m.o_wp_a + g] * g3)
-                _add_section_load(t, g1, g2, g3, m.xa[g], f[m.o_v_a + g], f[m.o_w_a + g],
-                                  m.wa[g])
+                _add_section_load(t, g1, g2, g3, xa[g], f[m.o_v_a + g], f[m.o_w_a + g],
+                                  wa[g])
             for g in range(Ns):
                 acc_w = zero
                 acc_v = zero
                 for i in range(n):
-                    acc_w += w.qdd[i] * m.S_lin[i, m.o_w_s + g]
-                    acc_v += w.qdd[i] * m.S_lin[i, m.o_v_s + g]
-                xg = m.xs[g]
+                    acc_w += qdd[i] * S_lin[i, m.o_w_s + g]
+                    acc_v += qdd[i] * S_lin[i, m.o_v_s + g]
+                xg = xs[g]
                 v_s, w_s = f[m.o_v_s + g], f[m.o_w_s + g]
                 vd_s, wd_s = f[m.o_vd_s + g], f[m.o_wd_s + g]
                 a1 = -2.0 * vd_s * cb - xg * cb * cb + w_s * sb * cb
-                a2 = acc_v + 2.0 * (-w.udot[g]) * cb - 2.0 * wd_s * sb - v_s
+                a2 = acc_v + 2.0 * (-udot[g]) * cb - 2.0 * wd_s * sb - v_s
                 a3 = acc_w + 2.0 * vd_s * sb - w_s * sb * sb + xg * sb * cb
-                _add_section_load(t, -a1, -a2, -a3, xg, v_s, w_s, m.ws[g])
+                _add_section_load(t, -a1, -a2, -a3, xg, v_s, w_s, ws[g])
             # blade frame -> shaft axes
             for s in range(2):
                 v1, v2, v3 = t[3 * s], t[3 * s + 1], t[3 * s + 2]
@@ -602,10 +645,11 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
         vt = np.sqrt(mu * mu + lam * lam + VT_EPS2)
         v = (mu * mu + lam * (lam + lam_m)) / vt
         X = mu / (vt + lam + 1e-12)
-        _inverse_influence(m, X, z, w.lz, w)
+        lz = w.lz
+        _inverse_influence(m, X, z, lz, w)
         for j in range(nw):
-            dx[m.nbs + j] = dx[m.nbs + j] - v * m.w_kinv[j] * w.lz[j]
-        dx[m.nbs] -= m.w_kinv[0] * (vt - v) * w.lz[0]
+            dx[m.nbs + j] = dx[m.nbs + j] - v * w_kinv[j] * lz[j]
+        dx[m.nbs] -= w_kinv[0] * (vt - v) * lz[0]
     if want_hub:
         c = m.load_coef
         hub[0] = c * tot[2]       # CT = fz
@@ -616,49 +660,55 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
         hub[5] = c * tot[4]       # CMy
 
 
-@_jit
+@_jit_flat
 def add_wake_forcing(m, tab, lw, tau, out):
     """out += [K]^-1 tau / 2 of one blade: tau_j = table_j sum_g lw_g G[g, j], lw the normal
     load Lbar times the quadrature weight at the aerodynamic points, ``tab`` the blade's
     harmonics row (factors 1/(2 pi), 1/pi and [K]^-1 / 2 are folded into G)."""
+    w_G = m.w_G
     for j in range(m.nw):
         tau[j] = 0.0 * tau[j]
     for g in range(m.Na):
         a = lw[g]
         for j in range(m.nw):
-            tau[j] += a * m.w_G[g, j]
+            tau[j] += a * w_G[g, j]
     for j in range(m.nw):
         out[j] += tab[j] * tau[j]
 
 
-@_jit
-def _apply_block(m, mb, mw, x, y, zero):
-    """y = blockdiag(mb per blade, mw) x."""
+@_jit_flat
+def _apply_block(m, mbt, mwt, x, y, zero):
+    """y = blockdiag(mb per blade, mw) x, given the transposes ``mbt``, ``mwt``: column by
+    column (each y_i summed in the order of j, as a dot product would, but the sums of all i
+    advance together instead of one long dependent chain per row)."""
     n2 = 2 * m.n
     for q in range(m.Q):
         o = q * n2
         for i in range(n2):
-            acc = zero
-            for j in range(n2):
-                acc += mb[i, j] * x[o + j]
-            y[o + i] = acc
+            y[o + i] = zero
+        for j in range(n2):
+            a = x[o + j]
+            for i in range(n2):
+                y[o + i] += mbt[j, i] * a
+    nbs = m.nbs
     for i in range(m.nw):
-        acc = zero
-        for j in range(m.nw):
-            acc += mw[i, j] * x[m.nbs + j]
-        y[m.nbs + i] = acc
+        y[nbs + i] = zero
+    for j in range(m.nw):
+        a = x[nbs + j]
+        for i in range(m.nw):
+            y[nbs + i] += mwt[j, i] * a
 
 
-@_jit
+@_jit_flat
 def _nonlinear_part(m, psi, y, u, mu, held, aw, k, want_hub, w):
     """k = rhs(psi, y) - A y (the part Lawson-RK4 integrates explicitly)."""
     rotor_eval(m, psi, y, u, mu, held, k, True, want_hub, True, False, w.no_sections, w)
-    _apply_block(m, m.A0, aw, y, w.t1, w.zero[0])
+    _apply_block(m, m.A0T, aw, y, w.t1, w.zero[0])
     for i in range(m.nstate):
         k[i] -= w.t1[i]
 
 
-@_jit
+@_jit_flat
 def _all_finite(x):
     for i in range(x.shape[0]):
         if not (np.isfinite(x[i].real) and np.isfinite(x[i].imag)):
@@ -678,9 +728,9 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
     member's result does not depend on the others; complex-step directions then meet the
     shared real-part work of the wake in turn). ``out`` (n_steps + 1, B, nstate) if
     ``record`` else (1, B, nstate); ``loads`` (B, 6): with ``want_loads`` the hub loads
-    averaged over the samples 0..n_steps-1 (each step's first stage). aw, ew (nw, nw)
-    shared, or (B, nw, nw) with ``wake_per_member``. A member whose state turns non-finite
-    is NaN from there on.
+    averaged over the samples 0..n_steps-1 (each step's first stage). aw, ew: the wake's A
+    and E transposed, (1, nw, nw) shared or (B, nw, nw) with ``wake_per_member``. A member
+    whose state turns non-finite is NaN from there on.
     """
     w = make_work(m, x0)
     nb, N = b1 - b0, m.nstate
@@ -711,10 +761,10 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
             if want_loads:
                 for i in range(6):
                     lsum[j, i] += w.hub[i]
-            _apply_block(m, m.E0, ewb, cur[j], ex[j], zero)
+            _apply_block(m, m.E0T, ewb, cur[j], ex[j], zero)
             for i in range(N):
                 t1[j, i] = cur[j, i] + 0.5 * h * k1[j, i]
-            _apply_block(m, m.E0, ewb, t1[j], y[j], zero)
+            _apply_block(m, m.E0T, ewb, t1[j], y[j], zero)
         for j in range(nb):                                   # stage 2
             if dead[j]:
                 continue
@@ -731,8 +781,8 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
             awb, ewb = (aw[b], ew[b]) if wake_per_member else (aw[0], ew[0])
             _nonlinear_part(m, psi0[b] + s * h + 0.5 * h, y[j], u[b], mu[b], held[b], awb,
                             k3[j], False, w)
-            _apply_block(m, m.E0, ewb, ex[j], e2x[j], zero)
-            _apply_block(m, m.E0, ewb, k3[j], t1[j], zero)
+            _apply_block(m, m.E0T, ewb, ex[j], e2x[j], zero)
+            _apply_block(m, m.E0T, ewb, k3[j], t1[j], zero)
             for i in range(N):
                 y[j, i] = e2x[j, i] + h * t1[j, i]
         for j in range(nb):                                   # stage 4 and the update
@@ -746,10 +796,10 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
             awb, ewb = (aw[b], ew[b]) if wake_per_member else (aw[0], ew[0])
             _nonlinear_part(m, psi0[b] + s * h + h, y[j], u[b], mu[b], held[b], awb, k4[j],
                             False, w)
-            _apply_block(m, m.E0, ewb, k1[j], t1[j], zero)
+            _apply_block(m, m.E0T, ewb, k1[j], t1[j], zero)
             for i in range(N):
                 t1[j, i] += 2.0 * (k2[j, i] + k3[j, i])
-            _apply_block(m, m.E0, ewb, t1[j], y[j], zero)
+            _apply_block(m, m.E0T, ewb, t1[j], y[j], zero)
             for i in range(N):
                 cur[j, i] = e2x[j, i] + (h / 6.0) * (y[j, i] + k4[j, i])
                 out[slot, b, i] = cur[j, i]
@@ -802,7 +852,8 @@ def model_of(sysm: Any) -> Model:
         inv = wake.inverse
         arr.update(w_r=f64(wake.r_idx, dtype=float), w_sine=f64(wake.is_sine, dtype=float),
                    w_phi=f64(wake.phi_a), w_G=f64(wake.phi_t), w_kinv=f64(wake.kinv),
-                   cheb_c=f64(inv.basis_c), cheb_s=f64(inv.basis_s) if inv.rank_s else z3,
+                   cheb_c=f64(inv.basis_c.transpose(0, 2, 1)),
+                   cheb_s=f64(inv.basis_s.transpose(0, 2, 1)) if inv.rank_s else z3,
                    map_c=f64(inv.map_c), map_s=f64(inv.map_s) if inv.rank_s else z2)
         ints.update(n_cos=inv.n_cos, kc=inv.degree_c + 1, ks=inv.degree_s + 1,
                     rank_c=inv.rank_c, rank_s=inv.rank_s, max_r=int(wake.r_idx.max()))
@@ -811,8 +862,8 @@ def model_of(sysm: Any) -> Model:
         "w_s", "wp_s", "v_s", "vp_s", "phi_s", "kw", "kv", "phi_b", "wd_s", "vd_s", "wpd_s",
         "vpd_s", "w_a", "wp_a", "v_a", "vp_a", "phi_a", "wd_a", "vd_a", "phid_a")}
     f = sysm.ifactor
-    a0 = f64(f.a_blade) if f is not None else np.zeros((2 * sysm.n_modes,) * 2)
-    e0 = f64(f.e_blade) if f is not None else a0
+    a0 = f64(f.a_blade.T) if f is not None else np.zeros((2 * sysm.n_modes,) * 2)
+    e0 = f64(f.e_blade.T) if f is not None else a0
     return Model(
         Q=sysm.n_blades, n=sysm.n_modes, nbs=sysm.n_blade_states, nstate=sysm.n_states,
         ncols=sysm.state_matrix.shape[1], nS=sysm.field_matrix.shape[1], Ns=b.quad_s.x.size,
@@ -827,11 +878,11 @@ def model_of(sysm: Any) -> Model:
         load_coef=float(sysm.load_coef), x_max=float(x_max), cm=float(cm),
         half_chord=float(sysm.half_chord), k_lift_nc=float(sysm.k_lift_nc),
         k_pitch_damping=float(sysm.k_pitch_damping),
-        S_lin=f64(sysm.state_matrix), PT=f64(sysm.field_projection.T),
+        S_lin=f64(sysm.state_matrix), P=f64(sysm.field_projection),
         run_s=f64(sysm.running_integral), ws=f64(b.quad_s.w),
         xs=f64(b.quad_s.x), bx=f64(b.b_x), xa=f64(b.quad_a.x), wa=f64(b.quad_a.w),
         c_theta=f64(sysm.c_theta), force0=f64(np.broadcast_to(sysm.force0, (sysm.n_modes,))),
-        minv=f64(sysm.minv), blade_psi=f64(sysm.blade_psi), **arr, A0=a0, E0=e0,
+        minv=f64(sysm.minv), blade_psi=f64(sysm.blade_psi), **arr, A0T=a0, E0T=e0,
         spans=_row_spans(sysm.state_matrix),
         **{f"tw_{k}": f64(np.stack([np.sin(2.0 * rc.twist * xk), np.cos(2.0 * rc.twist * xk)]))
            for k, xk in (("s", b.quad_s.x), ("b", b.b_x), ("a", b.quad_a.x))})

@@ -83,8 +83,9 @@ def _lawson(sysm: RotorSystem, x0, u, psi0, n_steps: int, record: bool, want_loa
         per_member = False
     else:
         per_member = f.a_wake.ndim == 3
-        aw = np.ascontiguousarray(f.a_wake if per_member else f.a_wake[None])
-        ew = np.ascontiguousarray(f.e_wake if per_member else f.e_wake[None])
+        # transposed: the core applies them column by column (equations._apply_block)
+        aw = np.ascontiguousarray(np.swapaxes(f.a_wake if per_member else f.a_wake[None], 1, 2))
+        ew = np.ascontiguousarray(np.swapaxes(f.e_wake if per_member else f.e_wake[None], 1, 2))
     out = np.empty((n_steps + 1 if record else 1, bsz, n), x.dtype)
     loads = np.empty((bsz, 6), x.dtype)
     run_split(equations.propagate_batch, bsz, bsz * max(1, n_steps) * 4, (_model(sysm),),
