@@ -142,6 +142,25 @@ class Model(NamedTuple):
     tw_a: np.ndarray        # (2, Na) at the aerodynamic points
 
 
+def _mac(acc, r, x):
+    """acc + r x for a real r (compiled: for a complex x its real and imaginary parts apart, as
+    a complex product would also multiply by r's zero imaginary part: half the work)."""
+    return acc + r * x
+
+
+@overload(_mac, jit_options={"cache": True, "nogil": True, "fastmath": _FASTMATH,
+                             "_nrt": False}, inline="always")
+def _mac_dispatch(acc, r, x):
+    if isinstance(x, types.Complex):
+        def impl(acc, r, x):
+            return complex(acc.real + r * x.real, acc.imag + r * x.imag)
+        return impl
+
+    def impl(acc, r, x):
+        return acc + r * x
+    return impl
+
+
 @_jit_flat
 def _harmonics_row(m, psi, row):
     """cos(r psi) for cosine wake states, sin(r psi) for sine states (exact angles)."""
@@ -471,7 +490,7 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
                 continue
             for k in range(spans.shape[1]):          # a flap state has no lag fields, ...
                 for j in range(spans[i, k, 0], spans[i, k, 1]):
-                    f[j] += xi * S_lin[i, j]
+                    f[j] = _mac(f[j], S_lin[i, j], xi)
         # foreshortening rate u_dot = -int_0^x (v' v_dot' + w' w_dot') and the Coriolis tension
         vd_int = zero
         for g in range(Ns):
@@ -484,8 +503,8 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             a = integ[h]
             b = f[m.o_vd_s + h]
             for g in range(Ns):
-                udot[g] += a * run_s[h, g]
-                tail[g] += b * run_s[h, g]
+                udot[g] = _mac(udot[g], run_s[h, g], a)
+                tail[g] = _mac(tail[g], run_s[h, g], b)
         fl = w.fields
         o_s2, o_aw, o_av = Ns, 2 * Ns, 3 * Ns
         o_p = 4 * Ns
@@ -523,7 +542,7 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
             for j in range(nw):
                 c = x[m.nbs + j] * tab[j]
                 for g in range(Na):
-                    lam[g] += c * w_phi[j, g]
+                    lam[g] = _mac(lam[g], w_phi[j, g], c)
         else:
             for g in range(Na):
                 lam[g] = lam_f + held
@@ -593,7 +612,7 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
         for k in range(m.nfields):
             a = fl[k]
             for i in range(n):
-                qdd[i] += a * P[k, i]
+                qdd[i] = _mac(qdd[i], P[k, i], a)
         for i in range(n):
             force = f[m.nS + i] + qdd[i] + cyc * c_theta[i] + force0[i]
             qdd[i] = force * minv[i]
@@ -671,7 +690,7 @@ def add_wake_forcing(m, tab, lw, tau, out):
     for g in range(m.Na):
         a = lw[g]
         for j in range(m.nw):
-            tau[j] += a * w_G[g, j]
+            tau[j] = _mac(tau[j], w_G[g, j], a)
     for j in range(m.nw):
         out[j] += tab[j] * tau[j]
 
@@ -689,14 +708,14 @@ def _apply_block(m, mbt, mwt, x, y, zero):
         for j in range(n2):
             a = x[o + j]
             for i in range(n2):
-                y[o + i] += mbt[j, i] * a
+                y[o + i] = _mac(y[o + i], mbt[j, i], a)
     nbs = m.nbs
     for i in range(m.nw):
         y[nbs + i] = zero
     for j in range(m.nw):
         a = x[nbs + j]
         for i in range(m.nw):
-            y[nbs + i] += mwt[j, i] * a
+            y[nbs + i] = _mac(y[nbs + i], mwt[j, i], a)
 
 
 @_jit_flat
