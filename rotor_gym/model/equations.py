@@ -114,7 +114,7 @@ class Model(NamedTuple):
     k_lift_nc: float
     k_pitch_damping: float
     S_lin: np.ndarray       # (2n, ncols)
-    P: np.ndarray           # (nfields, n) projection of the nonlinear fields
+    PT: np.ndarray          # (n, nfields) projection of the nonlinear fields, a row per mode
     run_s: np.ndarray       # (Ns, Ns) running integral, transposed
     ws: np.ndarray
     xs: np.ndarray
@@ -316,27 +316,34 @@ def _inverse_influence_generic(m, X, z, out, coef, lmat):
         out[2] = (0.5 * z[2] - k * z[0]) / det
         return
     xc = m.x_max if X.real > m.x_max else X
-    th = np.arccos((2.0 / m.x_max) * xc - 1.0)
+    t = (2.0 / m.x_max) * xc - 1.0
     for blk in range(2):
         nb, off, kk, rank, basis, umap = _wake_block(m, blk)
         if nb == 0:
             continue
         for j in range(rank):
-            coef[j] = 0.0
+            coef[j] = 0.0 * t
+        # T_0 = 1, T_1 = t, T_k+1 = 2 t T_k - T_k-1 (stable on [-1, 1]; no library calls)
+        t_prev, tk = 1.0 + 0.0 * t, 1.0 + 0.0 * t
         for k in range(kk):
-            tk = np.cos(k * th) if k else 1.0
+            if k == 1:
+                tk = t
+            elif k > 1:
+                t_prev, tk = tk, 2.0 * t * tk - t_prev
             for j in range(rank):
                 coef[j] += tk * umap[k, j]
         # lmat = (L^-1)^T = sum_j a_j B_j^T (basis stored transposed), then L^-1 z column by
         # column (each row's sum in the order of c)
+        # (row by row through 1-D views: a short contiguous loop that vectorizes)
         for c in range(nb):
+            lrow = lmat[c]
             for i in range(nb):
-                lmat[c, i] = 0.0
-        for j in range(rank):
-            aj = coef[j]
-            for c in range(nb):
+                lrow[i] = 0.0 * t
+            for j in range(rank):
+                aj = coef[j]
+                brow = basis[j, c]
                 for i in range(nb):
-                    lmat[c, i] += aj * basis[j, c, i]
+                    lrow[i] = _mac(lrow[i], brow[i], aj)
         for i in range(nb):
             out[off + i] = 0.0 * lmat[0, 0]
         for c in range(nb):
@@ -470,8 +477,8 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
     # costs an atomic reference-count increment and decrement per iteration
     blade_psi, spans, S_lin, ws, run_s, xs, xa = (
         m.blade_psi, m.spans, m.S_lin, m.ws, m.run_s, m.xs, m.xa)
-    wa, P, c_theta, force0, minv, w_phi, w_kinv = (
-        m.wa, m.P, m.c_theta, m.force0, m.minv, m.w_phi, m.w_kinv)
+    wa, PT, c_theta, force0, minv, w_phi, w_kinv = (
+        m.wa, m.PT, m.c_theta, m.force0, m.minv, m.w_phi, m.w_kinv)
     integ, udot, tail, lw, s2, c2, qdd = w.integ, w.udot, w.tail, w.lw, w.s2, w.c2, w.qdd
     s2b_buf, c2b_buf, s2a_buf, c2a_buf = w.s2b, w.c2b, w.s2a, w.c2a
     f = w.f
@@ -606,15 +613,22 @@ def rotor_eval(m, psi, x, u, mu, held, dx, want_dx, want_hub, aero, want_section
                 sec[4, g], sec[5, g], sec[6, g], sec[7, g] = v_a, w_a, lam[g], ut
                 sec[8, g], sec[9, g], sec[10, g] = up, th_a, f[m.o_phi_a + g]
         # modal forces: linear part + nonlinear fields projected + pitch inertia + precone
-        # (column by column, so that the n sums run side by side: each keeps its order)
+        nf = m.nfields
         for i in range(n):
-            qdd[i] = zero
-        for k in range(m.nfields):
-            a = fl[k]
-            for i in range(n):
-                qdd[i] = _mac(qdd[i], P[k, i], a)
-        for i in range(n):
-            force = f[m.nS + i] + qdd[i] + cyc * c_theta[i] + force0[i]
+            # four partial sums (fields k = 0, 1, 2, 3 mod 4) in registers: one chain of
+            # nfields dependent multiply-adds would wait on each addition in turn
+            a0, a1, a2, a3 = zero, zero, zero, zero
+            k = 0
+            while k + 4 <= nf:
+                a0 = _mac(a0, PT[i, k], fl[k])
+                a1 = _mac(a1, PT[i, k + 1], fl[k + 1])
+                a2 = _mac(a2, PT[i, k + 2], fl[k + 2])
+                a3 = _mac(a3, PT[i, k + 3], fl[k + 3])
+                k += 4
+            while k < nf:
+                a0 = _mac(a0, PT[i, k], fl[k])
+                k += 1
+            force = f[m.nS + i] + ((a0 + a1) + (a2 + a3)) + cyc * c_theta[i] + force0[i]
             qdd[i] = force * minv[i]
         if want_sections:
             sec = sections[q]
@@ -709,13 +723,17 @@ def _apply_block(m, mbt, mwt, x, y, zero):
             a = x[o + j]
             for i in range(n2):
                 y[o + i] = _mac(y[o + i], mbt[j, i], a)
+    # the wake's operator is block diagonal, cosine states then sine states (Lc, Ls): the
+    # zero blocks are skipped (Pitt-Peters, n_cos = 0: one block)
     nbs = m.nbs
     for i in range(m.nw):
         y[nbs + i] = zero
-    for j in range(m.nw):
-        a = x[nbs + j]
-        for i in range(m.nw):
-            y[nbs + i] = _mac(y[nbs + i], mwt[j, i], a)
+    for blk in range(2):
+        lo, hi = (m.n_cos, m.nw) if blk else (0, m.n_cos)
+        for j in range(lo, hi):
+            a = x[nbs + j]
+            for i in range(lo, hi):
+                y[nbs + i] = _mac(y[nbs + i], mwt[j, i], a)
 
 
 @_jit_flat
@@ -897,7 +915,7 @@ def model_of(sysm: Any) -> Model:
         load_coef=float(sysm.load_coef), x_max=float(x_max), cm=float(cm),
         half_chord=float(sysm.half_chord), k_lift_nc=float(sysm.k_lift_nc),
         k_pitch_damping=float(sysm.k_pitch_damping),
-        S_lin=f64(sysm.state_matrix), P=f64(sysm.field_projection),
+        S_lin=f64(sysm.state_matrix), PT=f64(sysm.field_projection.T),
         run_s=f64(sysm.running_integral), ws=f64(b.quad_s.w),
         xs=f64(b.quad_s.x), bx=f64(b.b_x), xa=f64(b.quad_a.x), wa=f64(b.quad_a.w),
         c_theta=f64(sysm.c_theta), force0=f64(np.broadcast_to(sysm.force0, (sysm.n_modes,))),

@@ -355,6 +355,12 @@ def _wake_factor(sysm: RotorSystem, mu: float, h: float) -> tuple[np.ndarray, np
                             cfg.flight.shaft_tilt)
     a = sysm.wake.decay_operator(mu, lam_f, lam_m)
     e = expm(a * h / 2.0)
+    # cosine and sine states do not couple in [V][L]^-1: the compiled integrator applies the
+    # two diagonal blocks only (equations._apply_block), so hold it to that
+    nc = getattr(getattr(sysm.wake, "inverse", None), "n_cos", 0)
+    if nc and any(np.any(b[:nc, nc:]) or np.any(b[nc:, :nc]) for b in (a, e)):
+        raise RuntimeError("the wake's decay operator couples cosine and sine states; "
+                           "equations._apply_block assumes it does not")
     if len(_WAKE_IF_CACHE) > 4096:
         _WAKE_IF_CACHE.clear()
     _WAKE_IF_CACHE[key] = (sysm.wake, a, e)
