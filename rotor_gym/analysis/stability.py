@@ -142,16 +142,21 @@ def transition_matrix(sysm: RotorSystem, x0: np.ndarray, u: np.ndarray,
 
 def _trace_integral(sysm: RotorSystem, traj_real: np.ndarray, u: np.ndarray) -> float:
     """int tr(A) dpsi over the period along the periodic orbit (composite Simpson/trapezoid
-    on the integrator grid), tr A by complex step with all n directions batched."""
-    n = sysm.n_states
+    on the integrator grid), tr A by complex step, the directions batched. A blade
+    displacement's own derivative is its velocity, so its diagonal entry is exactly zero:
+    only the velocity and wake directions are evaluated."""
+    n, nm = sysm.n_states, sysm.n_modes
     h = sysm.lawson_step
     npts = traj_real.shape[0]
-    x = np.repeat(traj_real.astype(complex), n, axis=0)
-    idx = np.tile(np.arange(n), npts)
+    dirs = np.array([i for i in range(n)
+                     if i >= sysm.n_blade_states or (i % (2 * nm)) >= nm])
+    k = dirs.size
+    x = np.repeat(traj_real.astype(complex), k, axis=0)
+    idx = np.tile(dirs, npts)
     x[np.arange(x.shape[0]), idx] += 1j * _CS_STEP
-    psi = np.repeat(h * np.arange(npts), n)
+    psi = np.repeat(h * np.arange(npts), k)
     f = rhs(psi, x, np.tile(u, (x.shape[0], 1)), sysm)
-    tr = (f[np.arange(x.shape[0]), idx].imag / _CS_STEP).reshape(npts, n).sum(axis=1)
+    tr = (f[np.arange(x.shape[0]), idx].imag / _CS_STEP).reshape(npts, k).sum(axis=1)
     w = np.full(npts, h)
     if (npts - 1) % 2 == 0:
         w = h / 3 * np.where(np.arange(npts) % 2 == 1, 4.0, 2.0)
