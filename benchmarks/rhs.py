@@ -27,14 +27,15 @@ def flops_per_rhs(sysm) -> float:
              + 2 * m.Ns * m.Ns           # running integrals
              + m.nfields * m.n           # projection of the nonlinear fields
              + m.Na * 40)                # section aerodynamics (about 40 flops a point)
+    nc, ns = m.n_cos, m.nw - m.n_cos      # wake blocks: cosine, sine states
     wake = 0
     if m.nw:
-        nc, ns = m.n_cos, m.nw - m.n_cos
         wake = (m.kc * m.rank_c + m.ks * m.rank_s                 # Chebyshev coefficients
                 + m.rank_c * nc * nc + m.rank_s * ns * ns          # L^-1 assembled
                 + nc * nc + ns * ns                                # L^-1 z
                 + m.Q * m.Na * m.nw * 2)                           # inflow and forcing
-    lawson = 4 * (2 * m.n) ** 2 * m.Q + 4 * m.nw * m.nw            # E x products per stage
+    lawson = 4 * (2 * m.n) ** 2 * m.Q + 4 * (nc * nc + ns * ns)     # E x products per stage
+    #                                                                 (the wake's by block)
     return 2.0 * (m.Q * blade + wake + lawson)
 
 
