@@ -759,8 +759,9 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
     """Lawson-RK4 of members b0..b1-1 of a batch over ``n_steps`` steps of h, controls held.
 
     With E = exp(A h / 2), N(psi, y) = rhs(psi, y) - A y: k1 = N(psi, y),
-    k2 = N(psi + h/2, E (y + h/2 k1)), k3 = N(psi + h/2, E y + h/2 k2),
-    k4 = N(psi + h, E^2 y + h E k3), y+ = E^2 y + h/6 (E (E k1 + 2 (k2 + k3)) + k4).
+    k2 = N(psi + h/2, E y + h/2 E k1), k3 = N(psi + h/2, E y + h/2 k2),
+    k4 = N(psi + h, E^2 y + h E k3), y+ = E^2 y + h/6 (E (E k1 + 2 (k2 + k3)) + k4): five
+    products with E a step (E y, E k1, E^2 y, E k3, E (...)).
     The members advance in lockstep, stage by stage (each from its own inputs only, so a
     member's result does not depend on the others; complex-step directions then meet the
     shared real-part work of the wake in turn). ``out`` (n_steps + 1, B, nstate) if
@@ -798,10 +799,12 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
             if want_loads:
                 for i in range(6):
                     lsum[j, i] += w.hub[i]
+            # E (y + h/2 k1) = E y + h/2 E k1; k1 is needed from here on only as E k1
             _apply_block(m, m.E0T, ewb, cur[j], ex[j], zero)
+            _apply_block(m, m.E0T, ewb, k1[j], t1[j], zero)
             for i in range(N):
-                t1[j, i] = cur[j, i] + 0.5 * h * k1[j, i]
-            _apply_block(m, m.E0T, ewb, t1[j], y[j], zero)
+                k1[j, i] = t1[j, i]
+                y[j, i] = ex[j, i] + 0.5 * h * t1[j, i]
         for j in range(nb):                                   # stage 2
             if dead[j]:
                 continue
@@ -833,9 +836,8 @@ def propagate_batch(m, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wake_p
             awb, ewb = (aw[b], ew[b]) if wake_per_member else (aw[0], ew[0])
             _nonlinear_part(m, psi0[b] + s * h + h, y[j], u[b], mu[b], held[b], awb, k4[j],
                             False, w)
-            _apply_block(m, m.E0T, ewb, k1[j], t1[j], zero)
             for i in range(N):
-                t1[j, i] += 2.0 * (k2[j, i] + k3[j, i])
+                t1[j, i] = k1[j, i] + 2.0 * (k2[j, i] + k3[j, i])      # k1 holds E k1
             _apply_block(m, m.E0T, ewb, t1[j], y[j], zero)
             for i in range(N):
                 cur[j, i] = e2x[j, i] + (h / 6.0) * (y[j, i] + k4[j, i])
