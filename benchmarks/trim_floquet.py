@@ -1,6 +1,6 @@
 """Wall time of trim plus Floquet analysis for the study baseline (2-2-2, Q = 3,
 mu = 0.4, C_T/sigma = 0.1) with Peters-He M = 0, 4, 9, 15 (S = 3), beside Pendulum-v1 steps/s
-measured in the same run (compare runs by that ratio)."""
+measured in the same run (compare runs by that ratio); each figure the best of 4 runs."""
 
 from __future__ import annotations
 
@@ -11,6 +11,9 @@ from _common import pendulum_rate, report
 from rotor_gym import floquet, load_config, trim
 
 
+REPEATS = 4
+
+
 def main() -> None:
     pend = pendulum_rate()
     rows = []
@@ -18,7 +21,7 @@ def main() -> None:
         cfg = load_config(overrides={"wake.model": "peters-he", "wake.harmonics": m,
                                      "wake.shape_functions": 3, "flight.advance_ratio": 0.4})
         best = None
-        for _ in range(2):
+        for _ in range(REPEATS):             # best of: the machine is shared and noisy
             t0 = time.perf_counter()
             tr = trim(cfg)
             t1 = time.perf_counter()
