@@ -10,7 +10,6 @@ from _common import pendulum_rate, report
 
 from rotor_gym import floquet, load_config, trim
 
-
 REPEATS = 4
 
 

@@ -1,0 +1,152 @@
+"""The sweep engine: points of a study through an executor, with continuation, mode tracking
+and a resumable store.
+
+Scheduling: the points of one curve (a combination of series values) form a *chain* ordered
+along x. A chain's points run one after another, each starting its trim from the last
+finished point before it on the chain (its controls, and its periodic state where the state
+layouts agree; recorded as ``start``), and different chains run in parallel. So a point's
+inputs are fixed by the spec and the store, whatever the executor, the worker count or the
+order in which chains finish: the numbers do not depend on them.
+
+Store: every finished point is appended (:mod:`~rotor_gym.analysis.sweep.store`) before the
+next is reported, so a killed run loses at most the points in flight; a rerun recomputes only
+the points the store lacks (a stored point is reused when its overrides are the point's
+overrides: editing a spec recomputes what changed). Failed points are kept with their error and
+not retried unless ``retry_failed``.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from dataclasses import replace
+from pathlib import Path
+
+from rotor_gym.analysis.sweep.point import compute_point
+from rotor_gym.analysis.sweep.spec import Point, StudySpec, check_overrides, expand_points
+from rotor_gym.analysis.sweep.store import append_record, load_records, store_path, write_csv
+from rotor_gym.analysis.sweep.tracking import assign_tracks
+
+__all__ = ["run_study", "with_overrides", "study_records"]
+
+
+def with_overrides(spec: StudySpec, extra: dict) -> StudySpec:
+    """The spec with ``extra`` overrides under every point's axis values (the CLI's --set)."""
+    if not extra:
+        return spec
+    base = {**spec.base, **check_overrides(spec.name, extra, "--set")}
+    pts = expand_points(base, spec.series, spec.x)
+    for p in pts:
+        check_overrides(spec.name, p.overrides, f"point {p.series} x = {p.x}")
+    return replace(spec, base=base, points=pts)
+
+
+def _reusable(rec: dict | None, p: Point, retry_failed: bool) -> bool:
+    return (rec is not None and rec.get("overrides") == p.overrides
+            and rec.get("trim_overrides") == p.trim_overrides
+            and (rec["status"] == "ok" or not retry_failed))
+
+
+def study_records(spec: StudySpec, out_dir: Path) -> list[dict]:
+    """The stored records of the spec's points, in spec order (missing points left out)."""
+    stored = load_records(store_path(out_dir, spec.name))
+    return [stored[p.key] for p in spec.points
+            if p.key in stored and _reusable(stored[p.key], p, False)]
+
+
+class _Progress:
+    """tqdm on stderr when installed (points done, failed, ETA), else nothing."""
+
+    def __init__(self, total: int, name: str, enabled: bool):
+        self.bar = None
+        if enabled and total:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                tqdm = None
+            if tqdm is not None:
+                self.bar = tqdm(total=total, desc=name, unit="point", file=sys.stderr,
+                                dynamic_ncols=True, leave=True)
+        self.failed = 0
+
+    def update(self, rec: dict) -> None:
+        self.failed += rec["status"] != "ok"
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_study(spec: StudySpec, out_dir: Path, executor: Executor, retry_failed: bool = False,
+              progress: bool = True,
+              on_record: Callable[[dict], None] | None = None) -> list[dict]:
+    """Compute the study's missing points (and, with ``retry_failed``, its failed ones) and
+    return every point's record in spec order; writes DIR/NAME.jsonl as it goes and
+    DIR/NAME.csv at the end. ``on_record`` is called with each newly finished record."""
+    out_dir = Path(out_dir)
+    path = store_path(out_dir, spec.name)
+    stored = load_records(path)
+    done = {p.key: stored[p.key] for p in spec.points
+            if _reusable(stored.get(p.key), p, retry_failed)}
+    chains: dict[int, list[Point]] = {}
+    for p in spec.points:
+        chains.setdefault(p.chain, []).append(p)
+    for c in chains.values():
+        c.sort(key=lambda p: p.step)
+    todo = sum(p.key not in done for p in spec.points)
+    bar = _Progress(todo, spec.name, progress)
+    running: dict[Future, Point] = {}
+    want_response = spec.figure == "response"
+
+    def last_ok_before(p: Point) -> dict | None:
+        prev = None
+        for q in chains[p.chain]:
+            if q.step >= p.step:
+                break
+            r = done.get(q.key)
+            if r is not None and r["status"] == "ok":
+                prev = r
+        return prev
+
+    def submit_next(chain: int) -> None:
+        for p in chains[chain]:
+            if p.key not in done:
+                start = last_ok_before(p)
+                fut = executor.submit(compute_point, p.overrides, p.trim_overrides,
+                                      None if start is None else
+                                      {"controls_rad": start["controls_rad"],
+                                       "trim_state": start["trim_state"]},
+                                      want_response)
+                running[fut] = p
+                return
+
+    try:
+        for chain in chains:
+            submit_next(chain)
+        while running:
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                p = running.pop(fut)
+                rec = fut.result()
+                rec = {"study": spec.name, "key": p.key, "series": list(p.series), "x": p.x,
+                       "chain": p.chain, "step": p.step, "overrides": p.overrides,
+                       "trim_overrides": p.trim_overrides, **rec}
+                if rec["status"] == "ok":
+                    assign_tracks(last_ok_before(p), rec)
+                append_record(path, rec)
+                done[p.key] = rec
+                bar.update(rec)
+                if on_record is not None:
+                    on_record(rec)
+                submit_next(p.chain)
+    finally:
+        for fut in running:
+            fut.cancel()
+        bar.close()
+    records = [done[p.key] for p in spec.points if p.key in done]
+    write_csv(out_dir / f"{spec.name}.csv", records)
+    return records

@@ -1,0 +1,129 @@
+"""One point of a study: trim, Floquet, and the record the results store keeps.
+
+:func:`compute_point` is the unit of work an executor runs (a top-level function of plain
+data in, plain data out, so that it pickles to a process pool or a Dask worker). It never
+raises for a point that fails: TrimError, a diverging response or a singular Jacobian become
+``status = "failed"`` with the error's type and message.
+
+Record fields (JSON-ready): ``status`` ("ok" | "failed"), ``error``, ``start`` (how the trim
+started: "cold", or "continued" from the neighbour's controls, with its state too when the
+state layouts agree), ``controls_rad`` / ``controls_deg`` (theta_0, theta_1c, theta_1s,
+alpha_s), ``residual_norm``, ``iterations``, ``jacobian_evaluations``, ``wall_s``, ``modes``
+(one record per Floquet mode: name, dof, kind, real_part (per rev), frequency (per rev,
+fixed frame), damping_ratio), ``signatures`` (per structural mode, the multiblade content of its
+eigenvector at psi = 0, for tracking), ``trim_state`` (the periodic state at psi = 0, for the
+next point's start) and, for response figures, ``response`` (blade 1's modal displacements over
+one revolution, psi in deg).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+
+from rotor_gym.analysis.multiblade import mbc_matrix
+from rotor_gym.analysis.shooting import trim
+from rotor_gym.analysis.stability import floquet
+from rotor_gym.config import load_config
+from rotor_gym.parallel import single_threaded_blas
+
+__all__ = ["compute_point", "worker_setup", "CONTROL_NAMES"]
+
+CONTROL_NAMES = ("collective", "lateral_cyclic", "longitudinal_cyclic", "shaft_tilt")
+
+
+def worker_setup() -> None:
+    """In a worker process: one thread for the compiled physics (the executor provides the
+    parallelism; each worker's BLAS is held to one thread by :func:`compute_point`)."""
+    os.environ["ROTOR_GYM_THREADS"] = "1"
+
+
+def _signature(fl, mode, sysm) -> list[float]:
+    """Multiblade content (Q, 2, n modes: displacements and velocities) of a mode's
+    eigenvector at psi = 0, as [real parts..., imaginary parts...]."""
+    q, nm = sysm.n_blades, sysm.n_modes
+    v = fl.eigenvectors[: sysm.n_blade_states, mode.index].reshape(q, 2 * nm)
+    mb = mbc_matrix(q, 0.0) @ v
+    flat = mb.ravel() / max(float(np.abs(mb).max()), 1e-300)
+    # 6 significant digits: ample for a correlation, and a third of the store's size
+    return [float(f"{v:.6g}") for v in np.concatenate([flat.real, flat.imag])]
+
+
+def _trimmed(cfg, trim_cfg, start: dict | None):
+    """(trim result of the analysed model, controls, start description)."""
+    kwargs: dict[str, Any] = {}
+    how = "cold"
+    if start is not None:
+        kwargs["controls"] = np.asarray(start["controls_rad"], dtype=float)
+        how = "continued (controls)"
+    if trim_cfg is None:
+        if start is not None and start.get("trim_state") is not None:
+            x0 = np.asarray(start["trim_state"], dtype=float)
+            from rotor_gym.model.system import build_rotor
+
+            sysm = build_rotor(cfg)
+            if x0.size == sysm.n_states:
+                kwargs["x0"] = x0
+                how = "continued (controls and state)"
+            tr = trim(sysm, **kwargs)
+        else:
+            tr = trim(cfg, **kwargs)
+        return tr, tr.controls, how
+    # another model trims the rotor; the analysed one is held at those controls
+    lead = trim(trim_cfg, **kwargs)
+    names = ("flight.collective", "flight.lateral_cyclic", "flight.longitudinal_cyclic",
+             "flight.shaft_tilt")
+    held = cfg.replace(dict(zip(names, (float(c) for c in lead.controls))))
+    tr = trim(held, mode="wind-tunnel")
+    return tr, lead.controls, how + ", trimmed by the trim_set model"
+
+
+def compute_point(overrides: dict, trim_overrides: dict, start: dict | None,
+                  want_response: bool = False) -> dict:
+    """Trim and Floquet analysis of one point (see the module docstring for the record).
+
+    Parameters
+    ----------
+    overrides : config overrides of the analysed model.
+    trim_overrides : overrides of the model that trims the rotor (empty: the analysed model
+        trims itself, propulsive).
+    start : the neighbour's record (its ``controls_rad`` and ``trim_state``), or None.
+    want_response : also record blade 1's response over one revolution.
+    """
+    t0 = time.perf_counter()
+    rec: dict[str, Any] = {"status": "ok", "error": None}
+    try:
+        with single_threaded_blas():
+            cfg = load_config(overrides=overrides)
+            trim_cfg = load_config(overrides=trim_overrides) if trim_overrides else None
+            tr, controls, how = _trimmed(cfg, trim_cfg, start)
+            fl = floquet(tr)
+        sysm = tr.system
+        rec.update(
+            start=how, controls_rad=[float(c) for c in controls],
+            controls_deg=[float(c) for c in np.degrees(controls)],
+            residual_norm=float(tr.residual_norm), iterations=int(tr.iterations),
+            jacobian_evaluations=int(tr.jacobian_evaluations),
+            modes=[{"name": m.name, "dof": m.dof, "kind": m.kind,
+                    "real_part": float(m.real_part), "frequency": float(m.frequency),
+                    "damping_ratio": float(m.damping_ratio)} for m in fl.modes],
+            signatures={m.name: _signature(fl, m, sysm) for m in fl.modes if m.dof != "wake"},
+            trim_state=[float(v) for v in tr.state])
+        if want_response:
+            h = tr.history
+            nm = sysm.n_modes
+            rec["response"] = {"psi_deg": np.degrees(h.psi).tolist(),
+                               **{lab: h.x[:, 0, j].tolist()
+                                  for j, lab in enumerate(sysm.blade.labels[:nm])}}
+    except Exception as err:          # a point that fails is data, not the end of the sweep
+        rec.update(status="failed", error=f"{type(err).__name__}: {err}".split("\n")[0],
+                   start=rec.get("start", "cold" if start is None else "continued"))
+        if not isinstance(err, (RuntimeError, ValueError, ArithmeticError,
+                                np.linalg.LinAlgError)):
+            rec["traceback"] = traceback.format_exc(limit=3)
+    rec["wall_s"] = time.perf_counter() - t0
+    return rec
