@@ -21,6 +21,9 @@ from rotor_gym.analysis.sweep.store import load_records, store_path
 from rotor_gym.analysis.sweep.tracking import assign_tracks, mac_matrix
 from rotor_gym.cli import main
 
+_FIG6 = (Path(__file__).resolve().parents[1] / "rotor_gym" / "analysis" / "sweep" / "studies"
+         / "fig6.toml").read_text()
+
 SPEC3 = """
 title = "three points"
 modes = ["lag1-collective", "lag1-regressive", "lag1-progressive"]
@@ -129,8 +132,8 @@ variants = [{label = "normal", set = {}},
 def _fake(names_freqs_sigs):
     return {"modes": [{"name": n, "dof": n.split("-")[0], "kind": n.split("-")[1],
                        "real_part": -0.1, "frequency": f} for n, f, _ in names_freqs_sigs],
-            "signatures": {n: list(np.concatenate([s, np.zeros_like(s)]))
-                           for n, _, s in names_freqs_sigs}}
+            "signatures": {str(i): list(np.concatenate([s, np.zeros_like(s)]))
+                           for i, (_, _, s) in enumerate(names_freqs_sigs)}}
 
 
 def test_tracking_keeps_each_curve_on_its_mode_through_a_crossing():
@@ -148,7 +151,7 @@ def test_tracking_keeps_each_curve_on_its_mode_through_a_crossing():
         assign_tracks(prev, p)
         prev = p
     for p in pts:
-        by_sig = {tuple(p["signatures"][m["name"]][:3]): m for m in p["modes"]}
+        by_sig = {tuple(p["signatures"][str(i)][:3]): m for i, m in enumerate(p["modes"])}
         assert by_sig[tuple(a)]["track"] == "flap1-regressive"
         assert by_sig[tuple(b)]["track"] == "lag1-regressive"
     assert not any(m["track_agrees"] for m in pts[-1]["modes"])   # the labels swapped
@@ -157,6 +160,30 @@ def test_tracking_keeps_each_curve_on_its_mode_through_a_crossing():
     w = (2.0 - 3.0j) * v                                    # the same mode, another scale
     mac = mac_matrix([np.r_[v.real, v.imag], np.r_[b, 0 * b]], [np.r_[w.real, w.imag]])
     assert mac[0, 0] == pytest.approx(1.0) and mac[1, 0] < 0.5
+
+
+def test_tracking_finds_a_structural_mode_the_labeller_took_for_wake(tmp_path):
+    """A real sweep, the study's fig6 (M = 0..14 at mu = 0.4, C_T/sigma = 0.1, each trim
+    continued from the last). At M = 14 the Floquet labeller names a wake root (real part
+    -20/rev, frequency 1.5/rev) flap1-collective and calls the physical flap1-collective mode
+    wake. The tracked curves must stay on the physical modes (continuous from M = 13), and the
+    rows must flag the two labels the tracks contradict."""
+    text = _FIG6.replace("stop = 15\nnum = 16", "stop = 14\nnum = 15")
+    assert text != _FIG6
+    spec = parse_study(text, "fig6_to_14")
+    recs = run_study(spec, tmp_path, InProcessExecutor(), progress=False)
+    tracked = [{m["track"]: m for m in r["modes"]} for r in recs]
+    for k in range(1, len(recs)):
+        assert len({m["track"] for m in recs[k]["modes"] if m["track"] != "wake"}) == 18
+        for name, m in tracked[k].items():
+            if name != "wake":
+                assert abs(m["real_part"] - tracked[k - 1][name]["real_part"]) < 0.05, (k, name)
+    flagged = [(m["name"], m["track"]) for m in recs[-1]["modes"] if not m["track_agrees"]]
+    # (if the labeller is fixed, this list becomes empty: then this test has done its work)
+    assert sorted(flagged) == [("flap1-collective", "wake"), ("wake", "flap1-collective")]
+    for r in recs:
+        for m in r["modes"]:
+            assert m["track_agrees"] == (m["track"] == m["name"])
 
 
 def test_continued_trim_agrees_with_a_cold_start(tmp_path):

@@ -56,7 +56,7 @@ def _track_curves(spec: StudySpec, records: list[dict]):
             continue
         for m in r["modes"]:
             name = m.get("track", m["name"])
-            if m["dof"] == "wake" or (wanted is not None and name not in wanted):
+            if name == "wake" or (wanted is not None and name not in wanted):
                 continue
             xs, ys = curves.setdefault((name, _series_label(r)), ([], []))
             xs.append(r["x"])

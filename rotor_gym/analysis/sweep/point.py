@@ -10,8 +10,9 @@ started: "cold", or "continued" from the neighbour's controls, with its state to
 state layouts agree), ``controls_rad`` / ``controls_deg`` (theta_0, theta_1c, theta_1s,
 alpha_s), ``residual_norm``, ``iterations``, ``jacobian_evaluations``, ``wall_s``, ``modes``
 (one record per Floquet mode: name, dof, kind, real_part (per rev), frequency (per rev,
-fixed frame), damping_ratio), ``signatures`` (per structural mode, the multiblade content of its
-eigenvector at psi = 0, for tracking), ``trim_state`` (the periodic state at psi = 0, for the
+fixed frame), damping_ratio), ``signatures`` (by index into ``modes``: the multiblade content
+of the eigenvector at psi = 0 of every structural mode and of each wake mode with a blade part,
+for tracking), ``trim_state`` (the periodic state at psi = 0, for the
 next point's start) and, for response figures, ``response`` (blade 1's modal displacements over
 one revolution, psi in deg).
 """
@@ -51,6 +52,19 @@ def _signature(fl, mode, sysm) -> list[float]:
     flat = mb.ravel() / max(float(np.abs(mb).max()), 1e-300)
     # 6 significant digits: ample for a correlation, and a third of the store's size
     return [float(f"{v:.6g}") for v in np.concatenate([flat.real, flat.imag])]
+
+
+def _signatures(fl, sysm) -> dict[str, list[float]]:
+    """Signatures of the structural modes and of every wake mode with a blade part of at
+    least 5 % of its eigenvector (a structural mode the labeller took for wake, so that
+    tracking can still find it), keyed by the mode's index in ``modes``."""
+    nb = sysm.n_blade_states
+    out = {}
+    for i, m in enumerate(fl.modes):
+        v = fl.eigenvectors[:, m.index]
+        if m.dof != "wake" or np.linalg.norm(v[:nb]) >= 0.05 * np.linalg.norm(v):
+            out[str(i)] = _signature(fl, m, sysm)
+    return out
 
 
 def _trimmed(cfg, trim_cfg, start: dict | None):
@@ -111,7 +125,7 @@ def compute_point(overrides: dict, trim_overrides: dict, start: dict | None,
             modes=[{"name": m.name, "dof": m.dof, "kind": m.kind,
                     "real_part": float(m.real_part), "frequency": float(m.frequency),
                     "damping_ratio": float(m.damping_ratio)} for m in fl.modes],
-            signatures={m.name: _signature(fl, m, sysm) for m in fl.modes if m.dof != "wake"},
+            signatures=_signatures(fl, sysm),
             trim_state=[float(v) for v in tr.state])
         if want_response:
             h = tr.history
