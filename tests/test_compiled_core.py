@@ -162,3 +162,28 @@ print(json.dumps([rhs(0.1, x, u, s).tolist(), (d.imag / 1e-30).tolist(),
         outs.append([np.array(a) for a in json.loads(res.stdout.strip().splitlines()[-1])])
     for a, b in zip(*outs):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14 * np.abs(b).max())
+
+
+def test_rotor_tables_do_not_depend_on_blas_threads():
+    """The Peters-He fit of L(X)^-1 and the wake's integrating factor are cached for the
+    process; computed once with a multithreaded BLAS their last bits differed, and every later
+    result for that M moved with them (a sweep's labels at M = 14 came out differently after
+    other tests had built the M = 9 rotor). They are computed with BLAS held to one thread."""
+    from threadpoolctl import threadpool_limits
+
+    from rotor_gym import build_rotor, load_config
+    from rotor_gym.model.system import _WAKE_IF_CACHE
+    from rotor_gym.model.wake import peters_he
+
+    cfg = load_config(overrides={"flight.advance_ratio": 0.4})     # M = 9: differed by 1e-4
+    got = []
+    for n in (2, 1):
+        peters_he._fit_cached.cache_clear()
+        _WAKE_IF_CACHE.clear()
+        with threadpool_limits(limits=n):
+            s = build_rotor(cfg)
+        m = s.model
+        got.append((m.cheb_c, m.cheb_s, m.map_c, m.map_s, s.ifactor.a_wake, s.ifactor.e_wake,
+                    s.ifactor.e_blade))
+    for a, b in zip(*got):
+        assert np.array_equal(a, b)

@@ -130,7 +130,7 @@ variants = [{label = "normal", set = {}},
 
 
 def _fake(names_freqs_sigs):
-    return {"modes": [{"name": n, "dof": n.split("-")[0], "kind": n.split("-")[1],
+    return {"modes": [{"name": n, "dof": n.split("-")[0], "kind": n.split("-")[-1],
                        "real_part": -0.1, "frequency": f} for n, f, _ in names_freqs_sigs],
             "signatures": {str(i): list(np.concatenate([s, np.zeros_like(s)]))
                            for i, (_, _, s) in enumerate(names_freqs_sigs)}}
@@ -162,6 +162,19 @@ def test_tracking_keeps_each_curve_on_its_mode_through_a_crossing():
     assert mac[0, 0] == pytest.approx(1.0) and mac[1, 0] < 0.5
 
 
+def test_tracking_recovers_a_mode_labelled_wake():
+    """Synthetic: the labeller gives the physical flap1-collective (signature a, -0.24/rev) the
+    label wake and a wake root (signature c, -20/rev) the label flap1-collective."""
+    a, c = np.array([1.0, 0.3, 0.0]), np.array([0.0, 0.2, 1.0])
+    prev = _fake([("flap1-collective", 1.09, a)])
+    assign_tracks(None, prev)
+    cur = _fake([("flap1-collective", 1.5, c), ("wake", 1.095, a)])
+    cur["modes"][0]["real_part"] = -20.0
+    assign_tracks(prev, cur)
+    assert [(m["name"], m["track"], m["track_agrees"]) for m in cur["modes"]] == [
+        ("flap1-collective", "wake", False), ("wake", "flap1-collective", False)]
+
+
 def test_tracking_finds_a_structural_mode_the_labeller_took_for_wake(tmp_path):
     """A real sweep, the study's fig6 (M = 0..14 at mu = 0.4, C_T/sigma = 0.1, each trim
     continued from the last). At M = 14 the Floquet labeller names a wake root (real part
@@ -178,9 +191,10 @@ def test_tracking_finds_a_structural_mode_the_labeller_took_for_wake(tmp_path):
         for name, m in tracked[k].items():
             if name != "wake":
                 assert abs(m["real_part"] - tracked[k - 1][name]["real_part"]) < 0.05, (k, name)
+    # whether the labeller errs at M = 14 depends on the last bits of the trim (it did in the
+    # benchmark run, docs/study.md); if it does, the rows must say so for exactly that pair
     flagged = [(m["name"], m["track"]) for m in recs[-1]["modes"] if not m["track_agrees"]]
-    # (if the labeller is fixed, this list becomes empty: then this test has done its work)
-    assert sorted(flagged) == [("flap1-collective", "wake"), ("wake", "flap1-collective")]
+    assert sorted(flagged) in ([], [("flap1-collective", "wake"), ("wake", "flap1-collective")])
     for r in recs:
         for m in r["modes"]:
             assert m["track_agrees"] == (m["track"] == m["name"])

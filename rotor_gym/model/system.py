@@ -38,7 +38,7 @@ from rotor_gym.model import equations
 from rotor_gym.model.blade import BladeStructure, build_blade
 from rotor_gym.model.quadrature import running_integral_matrix
 from rotor_gym.model.wake.inflow import make_inflow
-from rotor_gym.parallel import run_split
+from rotor_gym.parallel import blas_single_thread, run_split, single_threaded_blas
 
 __all__ = ["RotorSystem", "IntegratingFactor", "build_rotor", "rhs", "evaluate", "hub_loads",
            "HubLoads", "momentum_inflow", "wake_step_floor", "wake_forcing", "CONTROL_NAMES",
@@ -186,6 +186,7 @@ def _assemble(groups: list[tuple[str, np.ndarray]]) -> tuple[np.ndarray, dict]:
     return np.concatenate(cols, axis=1), slices
 
 
+@blas_single_thread
 def build_rotor(cfg: Config) -> RotorSystem:
     """Build the rotor system (blade shapes, stiffnesses, wake model, matrices) of a case."""
     b = build_blade(cfg)
@@ -353,8 +354,9 @@ def _wake_factor(sysm: RotorSystem, mu: float, h: float) -> tuple[np.ndarray, np
     lam_f = mu * np.tan(cfg.flight.shaft_tilt)
     lam_m = momentum_inflow(cfg.rotor.solidity * cfg.flight.thrust_level, mu,
                             cfg.flight.shaft_tilt)
-    a = sysm.wake.decay_operator(mu, lam_f, lam_m)
-    e = expm(a * h / 2.0)
+    with single_threaded_blas():      # cached: its last bits must not depend on BLAS threads
+        a = sysm.wake.decay_operator(mu, lam_f, lam_m)
+        e = expm(a * h / 2.0)
     # cosine and sine states do not couple in [V][L]^-1: the compiled integrator applies the
     # two diagonal blocks only (equations._apply_block), so hold it to that
     nc = getattr(getattr(sysm.wake, "inverse", None), "n_cos", 0)
@@ -373,8 +375,9 @@ def _integrating_factor(sysm: RotorSystem) -> IntegratingFactor:
     if old is not None and old.step == h:               # the blade part does not depend on
         a0, e0 = old.a_blade, old.e_blade               # the flight condition
     else:
-        a0 = structural_operator(sysm)
-        e0 = expm(a0 * h / 2.0)
+        with single_threaded_blas():
+            a0 = structural_operator(sysm)
+            e0 = expm(a0 * h / 2.0)
     mu = np.asarray(sysm.advance_ratio, dtype=float)
     if sysm.wake.n_states == 0:
         aw = ew = np.zeros((0, 0))

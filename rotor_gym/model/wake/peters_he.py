@@ -50,6 +50,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rotor_gym.parallel import blas_single_thread
+
 __all__ = [
     "validate_wake_size",
     "state_count",
@@ -546,6 +548,7 @@ def _fit_block(
 
 
 @functools.lru_cache(maxsize=32)
+@blas_single_thread       # cached for the process: its bits must not depend on BLAS threads
 def _fit_cached(
     m: int, s: int, x_max: float, degree: int | None, tol: float
 ) -> tuple[np.ndarray, np.ndarray, float, float]:
