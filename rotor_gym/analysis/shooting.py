@@ -181,7 +181,8 @@ def initial_guess(sysm: RotorSystem, mode: str, cyclic: bool = False) -> tuple[n
 
 
 def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=None,
-                     uniform_inflow: float | None = None, cyclic_guess: bool = True) -> dict:
+                     uniform_inflow: float | None = None, cyclic_guess: bool = True,
+                     hold_shaft_tilt: bool = False) -> dict:
     """The trim equations R(z) = 0 that :func:`trim` solves, for continuation studies.
 
     Returns a dict: ``residual`` (batched, (k, n_z) -> (k, n_z), real or complex), ``z0``
@@ -196,6 +197,8 @@ def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=No
     if mode not in ("propulsive", "wind-tunnel"):
         raise ValueError(f"trim mode {mode!r} is not one of 'propulsive', 'wind-tunnel'")
     u0, lam0 = initial_guess(sysm, mode, cyclic=cyclic_guess)
+    if hold_shaft_tilt:
+        u0[3] = cfg.flight.shaft_tilt
     if controls is not None:
         u0 = np.asarray(controls, dtype=float).copy()
     uniform = cfg.wake.model == "uniform" and uniform_inflow is None
@@ -213,8 +216,9 @@ def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=No
     x0 = np.asarray(x0, dtype=float).ravel()
     fl, sig = cfg.flight, cfg.rotor.solidity
     mu = fl.advance_ratio
-    # propulsive: (theta_0, theta_1c, theta_1s, alpha_s); in hover alpha_s is inert (held)
-    n_ctrl = (4 if mu > 0.0 else 3) if mode == "propulsive" else 0
+    # propulsive: (theta_0, theta_1c, theta_1s, alpha_s); in hover alpha_s is inert (held),
+    # and with hold_shaft_tilt it is held with the force balance dropped (the env's trim task)
+    n_ctrl = (4 if mu > 0.0 and not hold_shaft_tilt else 3) if mode == "propulsive" else 0
     z = np.concatenate([x0, u0[:n_ctrl], [lam0] if uniform else []])
     steps, permute = shooting_steps(sysm)
     lam_ref = momentum_inflow(sig * max(fl.thrust_level, 0.0), mu, float(u0[3]))
@@ -260,7 +264,7 @@ def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=No
 
 @blas_single_thread
 def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=None,
-         uniform_inflow: float | None = None) -> TrimResult:
+         uniform_inflow: float | None = None, hold_shaft_tilt: bool = False) -> TrimResult:
     """Trim the rotor: periodic response and (propulsive mode) the trim controls.
 
     Parameters
@@ -270,6 +274,9 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
     x0, controls : optional starting state (n_states,) and controls (4,) in rad.
     uniform_inflow : uniform model only: hold the induced inflow lambda_i at this value
         instead of solving it with momentum theory (e.g. the value an environment holds).
+    hold_shaft_tilt : propulsive mode: hold alpha_s (at ``controls`` or flight.shaft_tilt)
+        and solve theta_0, theta_1c, theta_1s for thrust and zero hub moments only (the
+        force balance dropped): the trim task of RotorFLT-v0.
 
     Raises
     ------
@@ -281,7 +288,8 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
     tc = sysm.config.trim
     mode = mode or tc.mode
     prob = shooting_problem(sysm, mode, x0, controls, uniform_inflow,
-                            cyclic_guess=tc.initial_guess == "zero-flapping")
+                            cyclic_guess=tc.initial_guess == "zero-flapping",
+                            hold_shaft_tilt=hold_shaft_tilt)
     sysm, split, residual, z, uniform = (prob["system"], prob["split"], prob["residual"],
                                          prob["z0"], prob["uniform"])
     solve = _newton_fixed if tc.method == "fixed" else _newton_line_search
