@@ -14,7 +14,9 @@ vectorization_mode="vector_entry_point")`` for the batched env). This package ho
 * :func:`floquet_check` (``envs.floquet_check``): periodic response and Floquet modes of the
   env's current controls, and the distance of the env's state from it;
 * :class:`PITrimController`, :func:`run_pi_episode` (``envs.controllers``): the classical PI
-  trim baseline; :func:`run_demo_episode` the episode that ends ``make demo``.
+  trim baseline; :func:`run_demo_episode` the episode that ends ``make demo``;
+* :class:`PIResidualTrim` (``envs.residual_trim``): the trim task with PI inside and the
+  policy's action a correction to PI's control value (docs/training.md).
 
 The physics is ``rotor_gym``'s; nothing here integrates or models anything itself.
 """
@@ -25,13 +27,14 @@ from typing import Any
 
 from .controllers import PITrimController, run_demo_episode, run_pi_episode
 from .floquet_check import FloquetCheckResult, floquet_check
+from .residual_trim import PIResidualTrim
 from .rotor_flt import RotorFLTCore, RotorFLTEnv
 from .vector import RotorFLTVectorEnv
 from .wrappers import DampingRecorder
 
 __all__ = ["RotorFLTEnv", "RotorFLTVectorEnv", "RotorFLTCore", "SB3VecEnvAdapter",
            "as_sb3_vec_env", "DampingRecorder", "floquet_check", "FloquetCheckResult",
-           "PITrimController", "run_pi_episode", "run_demo_episode"]
+           "PITrimController", "run_pi_episode", "run_demo_episode", "PIResidualTrim"]
 
 
 def __getattr__(name: str) -> Any:

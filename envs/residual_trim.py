@@ -14,8 +14,9 @@ Per step, with e the task's trim errors (C/sigma) and G = k_i J^+ and k_p J^+ th
     u     = clip(u_PI + scale x action)                  (applied; action in [-1, 1]^n)
 
 Observation (``observe``): ``"errors"`` (default) the scaled trim errors e / ERROR_SCALES, their
-change since the last step, u_PI - u_trim_guess of the controlled controls in deg / 5, and the
-flight condition (mu, C_T/sigma target); ``"state"`` that and the env's own observation
+change since the last step, u_PI - u_start of the controlled controls in deg / 5, PI's last
+step in deg x 10 (the direction its sensitivity matrix gives), and the flight condition (mu,
+C_T/sigma target); ``"state"`` that and the env's own observation
 (modal and wake states, scaled). Reward (``reward``): ``"env"`` the env's reward, or ``"log"``
 (default) -log(1 + residual / 0.01): as steep at a residual of 0.03 as at 1, so that the
 precision of the holding part is worth as much as the transient (with the env's quadratic
@@ -70,7 +71,7 @@ class PIResidualTrim(gym.Wrapper):
         core = base.core
         self._ci = core.control_index
         self._targets = tuple(core.trim_targets)
-        n_obs = 2 * len(self._targets) + len(self._ci) + 2
+        n_obs = 2 * len(self._targets) + 2 * len(self._ci) + 2
         if observe == "state":
             n_obs += int(np.prod(env.observation_space.shape))
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
@@ -78,6 +79,7 @@ class PIResidualTrim(gym.Wrapper):
         self._u_pi = np.zeros(4)
         self._u0 = np.zeros(4)
         self._e_prev = np.zeros(len(self._targets))
+        self._du_pi = np.zeros(len(self._ci))   # PI's last step of the controlled controls
         self._info: dict = {}                # the latest info: PI reads the trim errors from it
 
     def _errors(self, info: dict) -> np.ndarray:
@@ -87,6 +89,7 @@ class PIResidualTrim(gym.Wrapper):
         e = self._errors(info)
         parts = [e, e - self._e_prev,
                  np.degrees(self._u_pi[self._ci] - self._u0[self._ci]) / 5.0,
+                 np.degrees(self._du_pi) * 10.0,
                  [info["advance_ratio"], info["thrust_level"]]]
         if self.observe == "state":
             parts.append(np.asarray(obs, dtype=float))
@@ -100,6 +103,7 @@ class PIResidualTrim(gym.Wrapper):
         self._u_pi = base.controls
         self._u0 = self._u_pi.copy()
         self._e_prev = self._errors(info)
+        self._du_pi = np.zeros(len(self._ci))
         self._info = info
         return self._obs(obs, info), info
 
@@ -122,8 +126,9 @@ class PIResidualTrim(gym.Wrapper):
         if a.shape != (len(self._ci),) or not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite of shape ({len(self._ci)},), got {action!r}")
         base = _unwrapped(self.env)
-        u = self.pi_controls(self._info)
-        u = u.copy()
+        before = self._u_pi[self._ci].copy()
+        u = self.pi_controls(self._info).copy()
+        self._du_pi = u[self._ci] - before
         u[self._ci] += self.scale * a
         obs, reward, terminated, truncated, info = self.env.step(base.action_for_controls(u))
         self._info = info
