@@ -398,3 +398,29 @@ def test_trim_error_says_why_and_keeps_the_history_short():
     shown = text.split("evaluations: ")[1].split(", ")
     assert len(shown) == 8 and shown[4] == "..." and "|R| over 61 evaluations" in text
     assert err.residual_history == hist
+
+
+def test_a_heavily_damped_wake_root_is_not_taken_for_a_structural_mode():
+    """Peters-He M = 14 at mu = 0.4, C_T/sigma = 0.1, trimmed from the controls of the M = 13
+    point (the study's fig6 chain). The structural/wake split once compared a
+    stiffness-weighted multiblade blade part with the unweighted wake part, and a -20.4/rev
+    wake root (7 % blade content, frequency 1.5/rev) took the flap1-collective label from the
+    physical mode (-0.242/rev, 1.095/rev, 90 % blade content). Regression guard of that case,
+    and the property behind it: every structural mode has the larger blade part."""
+    from rotor_gym import load_config
+
+    s = build_rotor(load_config(overrides={"flight.thrust_level": 0.1,
+                                           "flight.advance_ratio": 0.4,
+                                           "wake.harmonics": 14}))
+    tr = trim(s, controls=np.array([0.27913413562474987, 0.05201645031874817,
+                                    -0.20376991947423287, 0.12624136123978322]))
+    fl = floquet(tr)
+    m = fl.mode("flap1-collective")
+    assert m.real_part == pytest.approx(-0.242, abs=0.005)
+    assert m.frequency == pytest.approx(1.095, abs=0.005)
+    nb = s.n_blade_states
+    for mode in fl.modes:
+        v = fl.eigenvectors[:, mode.index]
+        if mode.dof != "wake":
+            assert np.linalg.norm(v[:nb]) > np.linalg.norm(v[nb:]), mode.name
+    assert all(mm.real_part > -1.0 for mm in fl.modes if mm.dof != "wake")

@@ -175,12 +175,11 @@ def test_tracking_recovers_a_mode_labelled_wake():
         ("flap1-collective", "wake", False), ("wake", "flap1-collective", False)]
 
 
-def test_tracking_finds_a_structural_mode_the_labeller_took_for_wake(tmp_path):
+def test_tracking_along_the_sweep_where_the_labeller_once_erred(tmp_path):
     """A real sweep, the study's fig6 (M = 0..14 at mu = 0.4, C_T/sigma = 0.1, each trim
-    continued from the last). At M = 14 the Floquet labeller names a wake root (real part
-    -20/rev, frequency 1.5/rev) flap1-collective and calls the physical flap1-collective mode
-    wake. The tracked curves must stay on the physical modes (continuous from M = 13), and the
-    rows must flag the two labels the tracks contradict."""
+    continued from the last), where at M = 14 the Floquet labeller once named a wake root
+    (real part -20/rev, frequency 1.5/rev) flap1-collective. The tracked curves must stay on
+    the physical modes (continuous from point to point)."""
     text = _FIG6.replace("stop = 15\nnum = 16", "stop = 14\nnum = 15")
     assert text != _FIG6
     spec = parse_study(text, "fig6_to_14")
@@ -191,10 +190,10 @@ def test_tracking_finds_a_structural_mode_the_labeller_took_for_wake(tmp_path):
         for name, m in tracked[k].items():
             if name != "wake":
                 assert abs(m["real_part"] - tracked[k - 1][name]["real_part"]) < 0.05, (k, name)
-    # whether the labeller errs at M = 14 depends on the last bits of the trim (it did in the
-    # benchmark run, docs/study.md); if it does, the rows must say so for exactly that pair
-    flagged = [(m["name"], m["track"]) for m in recs[-1]["modes"] if not m["track_agrees"]]
-    assert sorted(flagged) in ([], [("flap1-collective", "wake"), ("wake", "flap1-collective")])
+    # the labeller erred here before its structural/wake split was fixed (docs/stability.md):
+    # the tracks then contradicted two labels; now tracks and labels agree along the sweep
+    for r in recs:
+        assert all(m["track_agrees"] for m in r["modes"]), r["x"]
     for r in recs:
         for m in r["modes"]:
             assert m["track_agrees"] == (m["track"] == m["name"])

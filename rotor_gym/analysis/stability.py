@@ -235,10 +235,12 @@ def _identify(sysm, eta, vec, traj_d, period, permute) -> tuple[Mode, ...]:
         freq_full = eta.imag + kh[kbest] * omega_p
         # multiblade content of each mode: its dominant harmonic (the fixed-frame mode shape)
         mb0 = spec[kbest, cols] / steps                  # (mode, Q, nm)
+    # structural or wake: the eigenvector's own blade and wake parts at psi = 0, in the same
+    # (state) units. (A stiffness-weighted multiblade blade part against the unweighted wake
+    # part let a -20/rev wake root with 7 % blade content outrank the physical
+    # flap1-collective mode at M = 14, mu = 0.4: docs/study.md.)
     wake_part = np.linalg.norm(vec[nb:], axis=0)
-    blade_part = np.linalg.norm(mb0.reshape(n, -1), axis=1)
-    vel = (traj_d[0, :, :nb].T @ vec).T.reshape(n, q, 2, nm)[:, :, 1, :]
-    blade_part = np.sqrt(blade_part**2 + np.linalg.norm(vel.reshape(n, -1), axis=1) ** 2)
+    blade_part = np.linalg.norm(vec[:nb], axis=0)
     n_struct = 2 * q * nm
     frac = blade_part / (blade_part + wake_part + 1e-300)
     order = np.argsort(-frac)
