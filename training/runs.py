@@ -22,7 +22,8 @@ import numpy as np
 import yaml
 
 __all__ = ["ALGOS", "ROTORS", "ACTION_FORMS", "ENV_KEY", "RunError", "load_hyperparams",
-           "make_env", "load_run", "LoadedRun", "git_revision", "run_cli"]
+           "make_env", "load_run", "LoadedRun", "git_revision", "run_cli",
+           "learning_schedule"]
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV_KEY = "RotorFLT-v0"
@@ -54,7 +55,7 @@ def algos() -> dict[str, type]:
 ALGOS = ("ppo", "sac", "td3")
 
 
-def _schedule(value: Any) -> Any:
+def learning_schedule(value: Any) -> Any:
     """rl-zoo's "lin_3e-4": a linear schedule from 3e-4 to 0."""
     if isinstance(value, str) and value.startswith("lin_"):
         start = float(value[4:])

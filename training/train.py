@@ -21,7 +21,6 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import yaml
 
@@ -31,6 +30,7 @@ from training.runs import (
     ROTORS,
     algos,
     git_revision,
+    learning_schedule,
     load_hyperparams,
     make_env,
     run_cli,
@@ -118,7 +118,7 @@ def main(argv: list[str] | None = None) -> Path:
         venv = VecNormalize(venv, **{"norm_obs": True, "norm_reward": False, **kw})
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
                                 norm_obs=venv.norm_obs)
-    kwargs = {k: _schedule_or(v) for k, v in hp.items()}
+    kwargs = {k: learning_schedule(v) for k, v in hp.items()}
     try:
         import tensorboard  # noqa: F401
         kwargs["tensorboard_log"] = str(run / "tb")
@@ -144,12 +144,6 @@ def main(argv: list[str] | None = None) -> Path:
     print(f"{args.algo} on {rotor_name}: {model.num_timesteps} steps in {wall:.1f} s; run "
           f"folder {run}")
     return run
-
-
-def _schedule_or(value: Any) -> Any:
-    from training.runs import _schedule
-
-    return _schedule(value)
 
 
 def _has_progress_bar() -> bool:
