@@ -219,6 +219,8 @@ def test_continued_trim_agrees_with_a_cold_start(tmp_path):
     (SPEC3.replace("values = [0.1, 0.2, 0.3]", "values = [0.1, 3.0]"), "advance_ratio"),
     (SPEC3 + 'figure = "bars"\n', "figure"),
     (SPEC3.replace('title = "three points"', 'titel = "x"'), "titel"),
+    (SPEC3.replace('"lag1-regressive"', '"lag1-regresive"'), "lag1-regresive"),
+    (SPEC3.replace('label = "advance ratio mu"', 'label = "mu {} {}"'), "label"),
 ])
 def test_bad_spec_is_one_line_naming_the_problem(tmp_path, capsys, text, words):
     path = _spec_file(tmp_path, text, "bad")

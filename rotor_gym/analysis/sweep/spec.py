@@ -36,6 +36,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -50,6 +51,8 @@ __all__ = ["StudyError", "Axis", "Point", "StudySpec", "load_study", "shipped_st
            "resolve_studies", "FIGURES"]
 
 FIGURES = ("modes", "controls", "response")
+_MODE_NAME = re.compile(r"(flap|lag|torsion)[1-9]\d*-(collective|differential|"
+                        r"(regressive|progressive)([2-9]|[1-9]\d+)?)")
 _SPEC_KEYS = {"name", "title", "description", "figure", "modes", "reference", "base",
               "series", "x"}
 
@@ -207,6 +210,11 @@ def _axis(where: str, table: Any) -> Axis:
         raise _fail(where, "an axis needs key = \"section.key\" (or name and variants)")
     vals = _numeric_values(where, table)
     fmt = table.get("label", f"{key} = {{}}")
+    if not isinstance(fmt, str) or fmt.count("{") > 1 or fmt.count("{") != fmt.count("{}"):
+        raise _fail(where, f"axis {key}: label must be a text with at most one {{}} (the "
+                    f"value's place), got {fmt!r}")
+    if "{}" not in fmt:                      # a title: values read "title = value"
+        fmt = fmt + " = {}"
     overs = tuple(check_overrides(where, {key: v}, f"axis {key}") for v in vals)
     return Axis(name=key, labels=tuple(fmt.format(v) for v in vals), overrides=overs,
                 trim_overrides=tuple({} for _ in vals), key=key,
@@ -253,6 +261,12 @@ def parse_study(text: str, name: str, source: str = "") -> StudySpec:
     if modes != "structural" and not (isinstance(modes, list) and modes
                                       and all(isinstance(m, str) for m in modes)):
         raise _fail(name, "modes must be \"structural\" or a list of mode names")
+    if isinstance(modes, list):
+        bad = [m for m in modes if not _MODE_NAME.fullmatch(m)]
+        if bad:
+            raise _fail(name, f"unknown mode name(s) {bad}: a mode is dof-kind, dof flapN, "
+                        "lagN or torsionN, kind collective, regressive, progressive, "
+                        "differential (regressive2, ... for higher cyclic harmonics)")
     base = check_overrides(name, raw.get("base", {}), "base")
     series_raw = raw.get("series", [])
     if not isinstance(series_raw, list):
