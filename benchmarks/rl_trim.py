@@ -4,6 +4,7 @@ benchmarks/results/rl_trim.json as ``{rotor: {controller: {...}}}`` with the tra
 and env steps per second of each run, and the command that made it.
 
     python benchmarks/rl_trim.py --algo sac --rotor light --timesteps 60000 [--seed 0]
+        [--config training/configs/FILE.yml]
     python benchmarks/rl_trim.py --evaluate training/runs/sac-light-0-...   # no training
 """
 
@@ -30,12 +31,14 @@ def main() -> None:
     p.add_argument("--rotor", default="light")
     p.add_argument("--timesteps", type=int, default=60000)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", type=Path, default=None, help="hyperparameters (YAML)")
     p.add_argument("--evaluate", type=Path, default=None, help="an existing run folder")
     args = p.parse_args()
     pend = pendulum_rate()
     run = args.evaluate or train.main(["--algo", args.algo, "--rotor", args.rotor,
                                        "--timesteps", str(args.timesteps), "--seed",
-                                       str(args.seed), "--no-progress"])
+                                       str(args.seed), "--no-progress"]
+                                      + (["--config", str(args.config)] if args.config else []))
     res = evaluate.main([str(run)])
     info = json.loads((run / "run.json").read_text())
     rotor = next(iter(res))

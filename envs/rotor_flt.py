@@ -43,6 +43,7 @@ __all__ = [
     "DEFAULT_CONTROLS",
     "CONTROL_RANGES_DEG",
     "MAX_INCREMENT_DEG",
+    "CONTROL_RANGE_LIMIT_DEG",
     "DISPLACEMENT_SCALE",
     "VELOCITY_SCALE",
     "WAKE_SCALE",
@@ -66,6 +67,9 @@ DEFAULT_CONTROLS = ("collective", "lateral_cyclic", "longitudinal_cyclic")
 CONTROL_RANGES_DEG: dict[str, tuple[float, float]] = {
     "collective": (0.0, 20.0), "lateral_cyclic": (-10.0, 10.0),
     "longitudinal_cyclic": (-10.0, 10.0), "shaft_tilt": (-5.0, 15.0)}
+#: Bound on any ``control_ranges_deg`` entry (deg): beyond it the small-angle blade pitch of
+#: the strip aerodynamics stops being a fair model.
+CONTROL_RANGE_LIMIT_DEG = 30.0
 #: Largest control change per step of ``action_mode="increment"`` (action +-1), degrees.
 MAX_INCREMENT_DEG = 0.5
 #: Observation scales: observation = state / scale, clipped to +-OBS_CLIP.
@@ -140,6 +144,32 @@ def check_render_mode(render_mode: str | None) -> str | None:
     return render_mode
 
 
+def _control_ranges(ranges: Mapping[str, tuple[float, float]] | None
+                    ) -> dict[str, tuple[float, float]]:
+    """CONTROL_RANGES_DEG with the given entries replaced (deg), validated."""
+    out = dict(CONTROL_RANGES_DEG)
+    if ranges is None:
+        return out
+    if not isinstance(ranges, Mapping):
+        raise ValueError(f"control_ranges_deg must be a dict {{control: (low, high)}} in deg "
+                         f"with controls from {CONTROL_NAMES}, got {ranges!r}")
+    for name, pair in ranges.items():
+        if name not in CONTROL_NAMES:
+            raise ValueError(f"control_ranges_deg has unknown control {name!r}; accepted are "
+                             f"{CONTROL_NAMES}")
+        try:
+            lo, hi = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise ValueError(f"control_ranges_deg[{name!r}] must be a pair (low, high) in "
+                             f"deg, got {pair!r}") from None
+        if not (-CONTROL_RANGE_LIMIT_DEG <= lo < hi <= CONTROL_RANGE_LIMIT_DEG):
+            raise ValueError(f"control_ranges_deg[{name!r}] = {pair!r} must have -"
+                             f"{CONTROL_RANGE_LIMIT_DEG:g} <= low < high <= "
+                             f"{CONTROL_RANGE_LIMIT_DEG:g} deg")
+        out[name] = (lo, hi)
+    return out
+
+
 class RotorFLTCore:
     """Batched step logic of RotorFLT-v0 for ``n_envs`` rotors (see :class:`RotorFLTEnv` for
     the meaning of every keyword). Per-rotor arrays: ``x`` states (N, n_states), ``u``
@@ -158,7 +188,8 @@ class RotorFLTCore:
                  reward_weights: Mapping[str, float] | None = None,
                  advance_ratio: float | tuple[float, float] | None = None,
                  thrust_level: float | tuple[float, float] | None = None,
-                 perturbation: float = 0.1) -> None:
+                 perturbation: float = 0.1,
+                 control_ranges_deg: Mapping[str, tuple[float, float]] | None = None) -> None:
         self.config = cfg = make_config(config)
         self.system: RotorSystem = build_rotor(cfg)
         sysm = self.system
@@ -226,7 +257,8 @@ class RotorFLTCore:
                 "keyword" if thrust_level is not None else "configured (flight.*) default of"),
             "perturbation": self._perturbation(perturbation, "keyword")}
         # control mapping (rad)
-        rng_deg = np.array([CONTROL_RANGES_DEG[c] for c in CONTROL_NAMES])
+        self.control_ranges_deg = _control_ranges(control_ranges_deg)
+        rng_deg = np.array([self.control_ranges_deg[c] for c in CONTROL_NAMES])
         self.control_low = np.radians(rng_deg[:, 0])
         self.control_high = np.radians(rng_deg[:, 1])
         self.control_center = 0.5 * (self.control_low + self.control_high)
@@ -663,7 +695,7 @@ class RotorFLTEnv(gym.Env):
     ``gym.make("RotorFLT-v0", config=None, steps_per_revolution=1, controls=(...),
     action_mode="absolute", observe_loads=False, observe_controls=None, observe_flight=False,
     reward_weights=None, advance_ratio=None, thrust_level=None, perturbation=0.1,
-    render_mode=None)``
+    control_ranges_deg=None, render_mode=None)``
 
     * ``config``: a ``rotor_gym.Config``, a TOML path, or a dict of ``"section.key"``
       overrides applied on the env baseline (Peters-He M = 9, S = 3).
@@ -673,6 +705,11 @@ class RotorFLTEnv(gym.Env):
       number or a (low, high) range sampled with the env's generator; default: the
       configuration's ``flight.*``. Limits [0, 0.5] and [0.02, 0.25].
     * ``perturbation``: default initial perturbation, [0, 5].
+    * ``control_ranges_deg``: ``{control: (low, high)}`` replacing entries of the ranges in the
+      Actions table (deg, within +-30). The ranges above hold the random-action robustness
+      counts of docs/env.md; the trim task of ``training`` widens the cyclic to +-15 deg, which
+      the trim up to mu = 0.4 at C_T/sigma = 0.14 needs (longitudinal cyclic -10.8 deg on the
+      light rotor, -12.4 deg on the baseline).
 
     ``reset(seed=..., options={"advance_ratio": 0.3 or (0.0, 0.4), "thrust_level": ...,
     "perturbation": 0.05})`` overrides them for that reset; other keys are refused.

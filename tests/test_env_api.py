@@ -134,6 +134,11 @@ def test_absolute_and_increment_action_mapping():
     target = inc.controls + np.radians([0.2, 0.0, -0.1, 0.0])
     inc.step(inc.action_for_controls(target))
     assert inc.controls == pytest.approx(target, abs=1e-8)
+    wide = gym.make("RotorFLT-v0", config=RIGID,
+                    control_ranges_deg={"longitudinal_cyclic": (-15, 15)}).unwrapped
+    wide.reset(seed=0)
+    wide.step(np.array([1.0, -1.0, -1.0], np.float32))
+    assert np.degrees(wide.controls[:3]) == pytest.approx([20.0, -10.0, -15.0])
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -149,6 +154,10 @@ def test_absolute_and_increment_action_mapping():
     ({"thrust_level": (0.2, 0.1)}, "thrust_level"),
     ({"perturbation": -1.0}, "perturbation"),
     ({"observe_loads": "yes"}, "observe_loads"),
+    ({"control_ranges_deg": {"pitch": (0, 1)}}, "control_ranges_deg"),
+    ({"control_ranges_deg": {"collective": (5, 1)}}, "control_ranges_deg"),
+    ({"control_ranges_deg": {"collective": (0, 45)}}, "control_ranges_deg"),
+    ({"control_ranges_deg": {"collective": 5}}, "control_ranges_deg"),
     ({"config": {"wake.model": "free-wake"}}, "wake.model"),
     ({"config": {"blade.lag_frequency": -1.0}}, "blade.lag_frequency"),
 ])

@@ -25,7 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from training.runs import ROTORS, load_run, make_env, run_cli
+from training.runs import (
+    CYCLIC_RANGE_DEG,
+    ROTORS,
+    load_run,
+    make_env,
+    run_cli,
+    task_control_ranges,
+)
 
 __all__ = ["main", "GRID", "evaluate_controller"]
 
@@ -91,7 +98,8 @@ def evaluate_controller(name: str, rotor, grid, run=None) -> list[dict[str, Any]
         else:
             config = ROTORS[rotor] if rotor in ROTORS else rotor
             env = gym.make("RotorFLT-v0", config=config, action_mode="absolute",
-                           max_episode_steps=REVOLUTIONS)
+                           max_episode_steps=REVOLUTIONS,
+                           control_ranges_deg=task_control_ranges(CYCLIC_RANGE_DEG))
             pi = PITrimController()
 
             class _Act:

@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-__all__ = ["ALGOS", "ROTORS", "ACTION_FORMS", "ENV_KEY", "RunError", "load_hyperparams",
+__all__ = ["ALGOS", "ROTORS", "ACTION_FORMS", "ENV_KEY", "RunError", "CYCLIC_RANGE_DEG",
+           "task_control_ranges", "load_hyperparams",
            "make_env", "load_run", "LoadedRun", "git_revision", "run_cli",
            "learning_schedule"]
 
@@ -38,7 +39,11 @@ ROTORS: dict[str, dict[str, Any] | None] = {
 #: itself, or an increment of it (RotorFLT-v0's own modes).
 ACTION_FORMS = ("residual-pi", "absolute", "increment")
 _ZOO_KEYS = {"policy", "n_timesteps", "normalize", "n_envs", "env"}
-_ENV_KEYS = {"action_form", "reward", "observe", "scale_deg", "episode_steps",
+#: Cyclic range of the trim task (deg): the Newton trim of the evaluation grid needs up to
+#: -12.4 deg of longitudinal cyclic (baseline, mu = 0.4, C_T/sigma = 0.14); the env's +-10 deg
+#: default cannot reach it.
+CYCLIC_RANGE_DEG = 15.0
+_ENV_KEYS = {"action_form", "reward", "observe", "scale_deg", "episode_steps", "cyclic_range_deg",
              "advance_ratio", "thrust_level", "perturbation"}
 
 
@@ -93,6 +98,12 @@ def load_hyperparams(path: Path, algo: str) -> dict[str, Any]:
     return hp
 
 
+def task_control_ranges(cyclic_range_deg: float) -> dict[str, tuple[float, float]]:
+    """The env's ``control_ranges_deg`` of the trim task: both cyclics +-``cyclic_range_deg``."""
+    c = float(cyclic_range_deg)
+    return {"lateral_cyclic": (-c, c), "longitudinal_cyclic": (-c, c)}
+
+
 def make_env(rotor: str | dict | None, env_opts: dict[str, Any], seed: int | None = None):
     """One training or evaluation env (a gymnasium.Env) for the options of a run."""
     import gymnasium as gym
@@ -105,7 +116,9 @@ def make_env(rotor: str | dict | None, env_opts: dict[str, Any], seed: int | Non
     kw = {"config": config, "max_episode_steps": int(env_opts.get("episode_steps", 40)),
           "advance_ratio": tuple(env_opts.get("advance_ratio", (0.0, 0.4))),
           "thrust_level": tuple(env_opts.get("thrust_level", (0.06, 0.14))),
-          "perturbation": float(env_opts.get("perturbation", 0.1))}
+          "perturbation": float(env_opts.get("perturbation", 0.1)),
+          "control_ranges_deg": task_control_ranges(env_opts.get("cyclic_range_deg",
+                                                                 CYCLIC_RANGE_DEG))}
     if form == "residual-pi":
         env = gym.make(ENV_KEY, action_mode="absolute", **kw)
         env = PIResidualTrim(env, scale_deg=float(env_opts.get("scale_deg", 0.5)),
