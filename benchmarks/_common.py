@@ -44,8 +44,9 @@ def pendulum_rate(seconds: float = 2.0) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def report(name: str, rows: list[dict], note: str = "") -> None:
-    """Print rows as a table and write them to results/<name>.json."""
+def report(name: str, rows: list[dict], note: str = "", extra: dict | None = None) -> None:
+    """Print rows as a table and write them to results/<name>.json (``extra``: more top-level
+    entries of that JSON)."""
     keys = list(rows[0])
     width = {k: max(len(k), *(len(_fmt(r[k])) for r in rows)) for k in keys}
     print("  ".join(k.ljust(width[k]) for k in keys))
@@ -56,7 +57,8 @@ def report(name: str, rows: list[dict], note: str = "") -> None:
     RESULTS.mkdir(exist_ok=True)
     meta = {"python": platform.python_version(), "machine": platform.machine(),
             "processor": platform.processor(), "cores_used": 1, "note": note}
-    (RESULTS / f"{name}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    (RESULTS / f"{name}.json").write_text(json.dumps({"meta": meta, "rows": rows, **(extra or {})},
+                                                      indent=1))
     print(f"wrote {RESULTS / (name + '.json')}")
 
 

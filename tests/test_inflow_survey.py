@@ -1,0 +1,112 @@
+"""The measured-inflow comparison (issue 14): the survey reader against hand-picked rows of
+the Langley data, the gradient fit against a closed form, the uniform model's map against
+momentum theory written here, and one condition compared end to end (fast: small M). The full
+correlation is benchmarks/langley_inflow.py."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rotor_gym import trim
+from rotor_gym.analysis.inflow_map import fit_inflow_gradients, mean_induced_inflow
+from rotor_gym.analysis.inflow_survey import (
+    LANGLEY_SURVEY,
+    SurveyError,
+    compare_inflow,
+    langley_case,
+    langley_data_dir,
+    read_inflow_survey,
+)
+
+DATA = langley_data_dir()
+needs_data = pytest.mark.skipif(not (DATA / "inflow_mu_015.csv").is_file(),
+                                reason=f"Langley survey data not found in {DATA}")
+
+
+def _point(survey, psi_deg: float, r: float) -> int:
+    hit = np.flatnonzero(np.isclose(survey.psi, math.radians(psi_deg)) & np.isclose(survey.r, r))
+    assert hit.size == 1, (psi_deg, r, hit)
+    return int(hit[0])
+
+
+@needs_data
+def test_reader_against_hand_picked_rows():
+    s = read_inflow_survey(DATA / "inflow_mu_015.csv")
+    # CSV "90,0.7,-0.0241,0.0072": downwash 0.0241 on the advancing side (package sign: +)
+    i = _point(s, 90, 0.7)
+    assert s.induced[i] == pytest.approx(0.0241) and s.std[i] == pytest.approx(0.0072)
+    # CSV "180,0.98,0.0135,0.0074": upwash at the leading edge, psi = 180 deg (upstream)
+    i = _point(s, 180, 0.98)
+    assert s.induced[i] == pytest.approx(-0.0135) and s.psi[i] == pytest.approx(math.pi)
+    # "0,0.2" and its repeat "360,0.2": one point at psi = 0 (downstream)
+    assert _point(s, 0, 0.2) >= 0 and s.induced[_point(s, 0, 0.2)] == pytest.approx(0.0125)
+    # rows beyond the disk (r/R = 1.02, 1.04, 1.1) and the 360 deg repeats are left out
+    assert s.r.max() <= 1.0 and s.psi.max() < 2 * math.pi
+    assert s.r.size == 116 and s.dropped == 161 - 116
+    # the other files' headers ("lam mean", "Psi") read the same way
+    s35 = read_inflow_survey(DATA / "inflow_mu_35.csv")
+    assert s35.induced[_point(s35, 90, 0.78)] == pytest.approx(-0.002)
+
+
+def test_gradient_fit_recovers_a_linear_field():
+    rng = np.random.default_rng(3)
+    psi, r = rng.uniform(0, 2 * np.pi, 60), rng.uniform(0.1, 1.0, 60)
+    lam = 0.02 * (1 + 1.3 * r * np.cos(psi) - 0.2 * r * np.sin(psi))
+    fit = fit_inflow_gradients(psi, r, lam)
+    assert (fit.lambda_0, fit.kx, fit.ky) == pytest.approx((0.02, 1.3, -0.2), rel=1e-12)
+    assert fit.rms_fit < 1e-15
+    with pytest.raises(ValueError, match="plane"):
+        fit_inflow_gradients(np.zeros(5), np.linspace(0.2, 1, 5), np.ones(5))
+
+
+def test_uniform_map_is_momentum_theory():
+    """The uniform model's map is the momentum value lambda_i = C_T / (2 sqrt(mu^2 +
+    lambda^2)), lambda = mu tan(alpha_s) + lambda_i, solved here from the trimmed C_T."""
+    cfg = langley_case("0.15", {"wake.model": "uniform"})
+    res = trim(cfg, hold_shaft_tilt=True)
+    ct, mu = res.loads["CT"], cfg.flight.advance_ratio
+    lam_f = mu * math.tan(cfg.flight.shaft_tilt)
+    li = 0.02
+    for _ in range(200):
+        li = ct / (2 * math.sqrt(mu ** 2 + (lam_f + li) ** 2))
+    psi, r = np.radians([0.0, 90.0, 200.0]), np.array([0.3, 0.7, 0.95])
+    assert mean_induced_inflow(res, psi, r) == pytest.approx(li, rel=1e-6)
+    assert ct == pytest.approx(0.0064, rel=1e-6)       # the case's thrust target
+
+
+@needs_data
+def test_one_condition_end_to_end():
+    survey = read_inflow_survey(DATA / LANGLEY_SURVEY["0.15"][0])
+    res = trim(langley_case("0.15", {"wake.harmonics": 2, "wake.shape_functions": 2}),
+               hold_shaft_tilt=True)
+    cmp = compare_inflow(survey, res)
+    assert cmp.predicted.shape == survey.induced.shape and np.all(np.isfinite(cmp.predicted))
+    assert cmp.rms == pytest.approx(np.sqrt(np.mean((cmp.predicted - survey.induced) ** 2)))
+    # measured and predicted alike: more downwash aft (k_x > 0), mean downwash about
+    # momentum's C_T / (2 mu) = 0.021 (within 30 %)
+    assert cmp.measured_fit.kx > 0.5 and cmp.predicted_fit.kx > 0.5
+    assert 0.7 * 0.0213 < cmp.predicted.mean() < 1.3 * 0.0213
+    assert 0.7 * 0.0213 < survey.induced.mean() < 1.3 * 0.0213
+    assert cmp.rms < 0.02
+
+
+def test_bad_survey_files_name_the_file_and_column(tmp_path):
+    with pytest.raises(SurveyError, match="missing.csv: survey file not found"):
+        read_inflow_survey(tmp_path / "missing.csv")
+    f = tmp_path / "nocol.csv"
+    f.write_text("psi,r/R,std\n0,0.5,0.01\n")
+    with pytest.raises(SurveyError, match=r"nocol.csv: no 'mean' column"):
+        read_inflow_survey(f)
+    f = tmp_path / "bad.csv"
+    f.write_text("psi,r/R,mean,std\n0,0.5,-0.01,0.001\n30,0.5,abc,0.001\n")
+    with pytest.raises(SurveyError, match=r"bad.csv: line 3, column 'mean': 'abc'"):
+        read_inflow_survey(f)
+    f = tmp_path / "empty.csv"
+    f.write_text("psi,r/R,mean,std\n")
+    with pytest.raises(SurveyError, match="no data rows"):
+        read_inflow_survey(f)
+    with pytest.raises(SurveyError, match="0.5"):
+        langley_case("0.5")
