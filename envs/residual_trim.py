@@ -49,11 +49,15 @@ class PIResidualTrim(gym.Wrapper):
     scale_deg : control correction of a full action (deg), default 0.5.
     observe : "errors" | "state" (see the module docstring).
     reward : "log" | "env".
+    correction_weight : w >= 0, subtracts w sum(action^2) from the reward (default 0): the
+        price of holding a correction, which at w > 0 favours leaving the trim to PI once the
+        errors are small.
     pi : the PI controller (default ``PITrimController()``: k_p 0.1, k_i 0.4).
     """
 
     def __init__(self, env: gym.Env, scale_deg: float = 0.5, observe: str = "errors",
-                 reward: str = "log", pi: PITrimController | None = None) -> None:
+                 reward: str = "log", pi: PITrimController | None = None,
+                 correction_weight: float = 0.0) -> None:
         super().__init__(env)
         base = _unwrapped(env)
         if base.core.action_mode != "absolute":
@@ -61,6 +65,11 @@ class PIResidualTrim(gym.Wrapper):
                              f"{base.core.action_mode!r}")
         if not (np.isfinite(scale_deg) and 0 < scale_deg <= 10):
             raise ValueError(f"scale_deg must be in (0, 10] deg, got {scale_deg!r}")
+        if isinstance(correction_weight, bool) or not (
+                np.isfinite(correction_weight) and correction_weight >= 0):
+            raise ValueError(f"correction_weight must be a finite number >= 0, "
+                             f"got {correction_weight!r}")
+        self.correction_weight = float(correction_weight)
         if observe not in OBSERVATIONS:
             raise ValueError(f"observe must be one of {OBSERVATIONS}, got {observe!r}")
         if reward not in REWARDS:
@@ -134,5 +143,6 @@ class PIResidualTrim(gym.Wrapper):
         self._info = info
         if self.reward_form == "log" and np.isfinite(info["trim_residual"]):
             reward = -float(np.log1p(info["trim_residual"] / _LOG_SCALE))
+        reward -= self.correction_weight * float(a @ a)
         info = dict(info, pi_controls_deg=np.degrees(self._u_pi).tolist())
         return self._obs(obs, info), reward, terminated, truncated, info

@@ -128,3 +128,23 @@ def test_bad_inputs_are_named(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     with pytest.raises(RunError, match="not a run folder"):
         load_run(tmp_path / "empty")
+
+
+def test_correction_price_and_the_task_cyclic_range():
+    """correction_weight w subtracts exactly w |a|^2 from the reward of the same step; the
+    trim task's cyclic range is +-15 deg (the Newton trim at mu = 0.4, C_T/sigma = 0.14 needs
+    -10.8 deg of longitudinal cyclic on the light rotor), the env default +-10 deg."""
+    from envs.controllers import _unwrapped
+    from training.runs import make_env
+
+    a = np.array([0.3, -0.5, 0.2])
+    rewards = []
+    for w in (0.0, 2.0):
+        env = make_env("light", {"observe": "errors", "correction_weight": w})
+        env.reset(seed=4, options={"advance_ratio": 0.2, "thrust_level": 0.1})
+        rewards.append(env.step(a)[1])
+    assert rewards[0] - rewards[1] == pytest.approx(2.0 * a @ a, rel=1e-12)
+    core = _unwrapped(env).core
+    assert np.degrees(core.control_high[1:3]).tolist() == pytest.approx([15.0, 15.0])
+    with pytest.raises(ValueError, match="correction_weight"):
+        make_env("light", {"correction_weight": -1.0})

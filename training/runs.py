@@ -43,8 +43,9 @@ _ZOO_KEYS = {"policy", "n_timesteps", "normalize", "n_envs", "env"}
 #: -12.4 deg of longitudinal cyclic (baseline, mu = 0.4, C_T/sigma = 0.14); the env's +-10 deg
 #: default cannot reach it.
 CYCLIC_RANGE_DEG = 15.0
-_ENV_KEYS = {"action_form", "reward", "observe", "scale_deg", "episode_steps", "cyclic_range_deg",
-             "advance_ratio", "thrust_level", "perturbation"}
+_ENV_KEYS = {"action_form", "reward", "observe", "scale_deg", "episode_steps",
+             "cyclic_range_deg", "correction_weight", "advance_ratio", "thrust_level",
+             "perturbation"}
 
 
 class RunError(ValueError):
@@ -123,7 +124,8 @@ def make_env(rotor: str | dict | None, env_opts: dict[str, Any], seed: int | Non
         env = gym.make(ENV_KEY, action_mode="absolute", **kw)
         env = PIResidualTrim(env, scale_deg=float(env_opts.get("scale_deg", 0.5)),
                              observe=env_opts.get("observe", "errors"),
-                             reward=env_opts.get("reward", "log"))
+                             reward=env_opts.get("reward", "log"),
+                             correction_weight=float(env_opts.get("correction_weight", 0.0)))
     else:
         env = gym.make(ENV_KEY, action_mode=form, observe_loads=True, observe_flight=True, **kw)
     if seed is not None:
