@@ -89,7 +89,7 @@ def _profile_baseline(steps: int) -> tuple[list[dict[str, Any]], list[dict[str, 
     import numpy as np
 
     import rotor_gym.numerics.integrators as integ
-    from envs.rotor_flt import RotorFLTCore
+    from envs import functional
 
     env = gym.make("RotorFLT-v0", config=ROTORS["baseline 2-2-2 Peters-He M=9 S=3"],
                    advance_ratio=0.3)
@@ -112,11 +112,12 @@ def _profile_baseline(steps: int) -> tuple[list[dict[str, Any]], list[dict[str, 
 
     parts = [
         {"part": "env.step (all wrappers, profiled)", "ms_per_step": 1e3 * wall},
-        {"part": "RotorFLTCore.step", "ms_per_step": cum(RotorFLTCore.step)},
+        {"part": "envs.functional.step", "ms_per_step": cum(functional.step)},
         {"part": "  propagate_with_loads (72 Lawson-RK4 steps + mean hub loads, compiled)",
          "ms_per_step": cum(integ.propagate_with_loads)},
-        {"part": "  observation, reward, info", "ms_per_step":
-         cum(RotorFLTCore.observe, RotorFLTCore._info, RotorFLTCore._reward_terms)},
+        {"part": "  observation, reward, terminal, info", "ms_per_step":
+         cum(functional.observation, functional.info, functional.reward,
+             functional.terminal)},
     ]
     total = sum(v[2] for v in stats.values())
     top = []

@@ -25,6 +25,7 @@ from rotor_gym.analysis.stability import FloquetResult, floquet
 from rotor_gym.model.system import CONTROL_NAMES
 from rotor_gym.numerics.integrators import propagate
 
+from .functional import azimuth
 from .rotor_flt import ERROR_SCALES, TRIM_TARGETS, RotorFLTCore, trim_errors
 
 __all__ = ["FloquetCheckResult", "floquet_check", "core_of"]
@@ -140,25 +141,28 @@ def floquet_check(env: Any, index: int = 0, tolerance: float = 0.1,
     core, _ = core_of(env)
     if not 0 <= index < core.n_envs:
         raise ValueError(f"index must be in [0, {core.n_envs}), got {index}")
-    i = int(index)
-    u = core.u[i].copy()
-    mu, target = float(core.mu[i]), float(core.target[i])
+    if core.state is None:
+        raise ValueError("floquet_check needs an env that has been reset")
+    params, one = core.params, core.state.take([int(index)], core.params.system)
+    u = one.u[0].copy()
+    mu, target = float(one.advance_ratio[0]), float(one.thrust_level[0])
+    lam_env = float(one.uniform_inflow[0])
     ctrl = dict(zip(CONTROL_NAMES, u.tolist(), strict=True))
-    case = core.config.replace({"flight.advance_ratio": mu, "flight.thrust_level": target,
-                                **{f"flight.{k}": v for k, v in ctrl.items()}})
+    case = params.config.replace({"flight.advance_ratio": mu, "flight.thrust_level": target,
+                                  **{f"flight.{k}": v for k, v in ctrl.items()}})
     sysm = build_rotor(case)
     controls_deg = {k: float(np.degrees(v)) for k, v in ctrl.items()}
-    x = core.x[i].copy()
+    x = one.x[0].copy()
     # starting guess: the env's state carried to the next psi = 0 with the controls held
-    remaining = (core.steps_per_revolution - int(core.phase[i])) % core.steps_per_revolution
+    k = params.steps_per_revolution
+    remaining = (k - int(one.phase[0])) % k
     guess = x
     if np.all(np.isfinite(x)) and remaining:
-        s_i = core.batch_system(np.array([i]))
         with np.errstate(all="ignore"):
-            guess = propagate(s_i, x[None, :], u[None, :], core.azimuth(np.array([i])),
-                              remaining * core.substeps)[0]
+            guess = propagate(one.system, one.x, one.u, azimuth(params, one),
+                              remaining * params.substeps)[0]
     # the uniform model's induced inflow is held as the env holds it
-    held = float(core.lam[i]) if case.wake.model == "uniform" else None
+    held = lam_env if case.wake.model == "uniform" else None
     tr = None
     message = ""
     for x0 in ((guess if np.all(np.isfinite(guess)) else None), None):
@@ -173,12 +177,12 @@ def floquet_check(env: Any, index: int = 0, tolerance: float = 0.1,
             message=message, state_distance=float("inf"), state_distance_relative=float("inf"),
             trim_errors={}, trim_residual=float("inf"), trimmed=False, at_equilibrium=False,
             stable=False, least_damped="", modes=(),
-            uniform_inflow=(float(core.lam[i]), float("nan")))
+            uniform_inflow=(lam_env, float("nan")))
     # distance to the periodic orbit at the env's azimuth (grid sample of the trim history)
-    j = int(core.phase[i]) * core.substeps
+    j = int(one.phase[0]) * params.substeps
     xp = tr.history.x[j, 0, :]
     with np.errstate(all="ignore"):
-        dist = float(np.max(np.abs(x - xp) / core.state_scale))
+        dist = float(np.max(np.abs(x - xp) / params.state_scale))
         rel = float(np.linalg.norm(x - xp) / max(np.linalg.norm(xp), 1e-300))
     if not np.isfinite(dist):
         dist = rel = float("inf")
@@ -186,7 +190,7 @@ def floquet_check(env: Any, index: int = 0, tolerance: float = 0.1,
     err = trim_errors(loads, np.array([target]), np.array([mu]), np.array([u[3]]),
                       case.rotor.solidity, case.flight.flat_plate_area)[0]
     errors = {t: float(err[k]) for k, t in enumerate(TRIM_TARGETS)}
-    norm = [errors[t] / ERROR_SCALES[t] for t in core.trim_targets]
+    norm = [errors[t] / ERROR_SCALES[t] for t in params.trim_targets]
     residual = float(np.sqrt(np.sum(np.square(norm))))
     fl = floquet(tr)
     table = tuple(fl.table())
@@ -199,4 +203,4 @@ def floquet_check(env: Any, index: int = 0, tolerance: float = 0.1,
         trim_residual=residual, trimmed=residual <= tolerance,
         at_equilibrium=dist <= state_tolerance,
         stable=all(m.real_part < 0 for m in fl.modes), least_damped=worst.name, modes=table,
-        uniform_inflow=(float(core.lam[i]), float(tr.uniform_inflow)), trim=tr, floquet=fl)
+        uniform_inflow=(lam_env, float(tr.uniform_inflow)), trim=tr, floquet=fl)

@@ -20,7 +20,8 @@ import numpy as np
 from rotor_gym.model.system import evaluate
 
 if TYPE_CHECKING:
-    from .rotor_flt import RotorFLTCore
+    from .params import RotorFLTParams
+    from .state import RotorFLTState
 
 __all__ = ["render_rotor", "LAG_EXAGGERATION", "FRAME_SIZE"]
 
@@ -30,17 +31,18 @@ LAG_EXAGGERATION = 5.0
 FRAME_SIZE = (800, 400)
 
 
-def render_rotor(core: RotorFLTCore, i: int) -> np.ndarray:
-    """RGB frame (H, W, 3) uint8 of rotor ``i`` of a :class:`RotorFLTCore`."""
+def render_rotor(params: RotorFLTParams, state: RotorFLTState, i: int) -> np.ndarray:
+    """RGB frame (H, W, 3) uint8 of rotor ``i`` of a RotorFLT-v0 state."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
+    from .functional import azimuth, trim_errors_of
     from .trim_task import ERROR_SCALES, TRIM_TARGETS
 
-    idx = np.array([i])
-    sysm = core.batch_system(idx)
-    x, u = core.x[idx], core.u[idx]
-    psi = core.azimuth(idx)
+    one = state.take([i], params.system)
+    sysm = one.system
+    x, u = one.x, one.u
+    psi = azimuth(params, one)
     finite = bool(np.all(np.isfinite(x)))
     xs = np.where(np.isfinite(x), x, 0.0)
     with np.errstate(all="ignore"):
@@ -53,7 +55,7 @@ def render_rotor(core: RotorFLTCore, i: int) -> np.ndarray:
     z = xs[:, sysm.n_blade_states:]
     lam_i = np.broadcast_to(sysm.wake.induced(z, az[None, :], rr, sysm.uniform_inflow),
                             (1, n_az, n_r))[0]
-    lam = lam_i + core.mu[i] * np.tan(u[0, 3])
+    lam = lam_i + state.advance_ratio[i] * np.tan(u[0, 3])
     w, v, psi_b = ev["w_a"][0], ev["v_a"][0], ev["psi_b"][0]                   # (Q, G), (Q,)
     phi = np.degrees(ev["phi_a"][0])                                          # (Q, G) deg
 
@@ -77,12 +79,12 @@ def render_rotor(core: RotorFLTCore, i: int) -> np.ndarray:
                 f"{k + 1}: w {w[k, -1]:+.3f}\nphi {phi[k, -1]:+.2f} deg",
                 ha="center", va="center", fontsize=7)
     ax.annotate("", xy=(0, 1.28), xytext=(0, 1.0), arrowprops={"arrowstyle": "->"})
-    ax.text(0.06, 1.17, f"flight, mu = {core.mu[i]:.2f}", fontsize=7)
+    ax.text(0.06, 1.17, f"flight, mu = {state.advance_ratio[i]:.2f}", fontsize=7)
     ax.set_xlim(-1.45, 1.45)
     ax.set_ylim(-1.45, 1.45)
     ax.set_aspect("equal")
     ax.axis("off")
-    revs = core.steps[i] / core.steps_per_revolution
+    revs = state.steps[i] / params.steps_per_revolution
     ax.set_title(f"psi = {np.degrees(psi[0]):.0f} deg, revolution {revs:.2f}"
                  + ("" if finite else " (NON-FINITE STATE)"), fontsize=9)
     # spanwise deflections
@@ -101,10 +103,10 @@ def render_rotor(core: RotorFLTCore, i: int) -> np.ndarray:
     for a in (ax2, ax3, ax4):
         a.tick_params(labelsize=7)
         a.grid(alpha=0.3)
-    errors = core._errors(idx)[0]
+    errors = trim_errors_of(params, one)[0]
     text = "trim errors (C/sigma, normalized):  " + "   ".join(
         f"{t} {errors[j]:+.4f} ({errors[j] / ERROR_SCALES[t]:+.2f})"
-        for j, t in enumerate(TRIM_TARGETS[:len(core.trim_targets)]))
+        for j, t in enumerate(TRIM_TARGETS[:len(params.trim_targets)]))
     fig.text(0.02, 0.015, text, fontsize=7)
     ctrl = "controls (deg): " + ", ".join(
         f"{c} {np.degrees(u[0, j]):.2f}" for j, c in enumerate(

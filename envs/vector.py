@@ -32,14 +32,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from rotor_gym import Config
 
-from .rotor_flt import RENDER_MODES, RotorFLTCore, check_render_mode
+from . import functional as F
+from .params import DEFAULT_CONTROLS, RENDER_MODES, FlightSpec, check_render_mode, make_params
+from .rotor_flt import RotorFLTCore, spaces_of
 
 __all__ = ["RotorFLTVectorEnv"]
 
@@ -56,6 +58,31 @@ def _autoreset_mode(value: Any) -> AutoresetMode:
                      f"{[m.value for m in AutoresetMode]}, got {value!r}")
 
 
+def _masked(info: Mapping[str, np.ndarray]) -> dict[str, Any]:
+    """Gymnasium's vector info of the info arrays of all N rotors: every key present, and
+    ``termination_reason`` where a rotor terminated."""
+    out: dict[str, Any] = {}
+    for key, val in info.items():
+        if not key.startswith("_"):
+            out[key] = val
+            out[f"_{key}"] = (info["_terminated"].copy() if key == "termination_reason"
+                              else np.ones(len(val), dtype=bool))
+    return out
+
+
+def _overwrite(infos: dict[str, Any], mask: np.ndarray, reset: Mapping[str, np.ndarray]
+               ) -> None:
+    """Put the reset rotors' info (arrays over the True entries of ``mask``) into ``infos``;
+    their ``termination_reason`` is masked off."""
+    for key, val in reset.items():
+        if key.startswith("_") or key == "termination_reason":
+            continue
+        arr = infos[key].copy()
+        arr[mask] = val
+        infos[key] = arr
+    infos["_termination_reason"] = infos["_termination_reason"] & ~mask
+
+
 class RotorFLTVectorEnv(VectorEnv):
     """Batched RotorFLT-v0 (see the module docstring and :class:`envs.rotor_flt.RotorFLTEnv`)."""
 
@@ -64,10 +91,17 @@ class RotorFLTVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = 200,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 config: Config | str | Path | Mapping | None = None,
-                 render_mode: str | None = None, **options: Any) -> None:
+                 config: Config | str | Path | Mapping[str, Any] | None = None,
+                 steps_per_revolution: int = 1, controls: Sequence[str] = DEFAULT_CONTROLS,
+                 action_mode: str = "absolute", observe_loads: bool = False,
+                 observe_controls: bool | None = None, observe_flight: bool = False,
+                 reward_weights: Mapping[str, float] | None = None,
+                 advance_ratio: FlightSpec | None = None,
+                 thrust_level: FlightSpec | None = None, perturbation: float = 0.1,
+                 control_ranges_deg: Mapping[str, tuple[float, float]] | None = None,
+                 render_mode: str | None = None) -> None:
         """``num_envs``, the time limit ``max_episode_steps`` and ``autoreset_mode``, then the
-        keywords of :class:`~envs.rotor_flt.RotorFLTEnv` (passed to the shared core)."""
+        keywords of :class:`~envs.rotor_flt.RotorFLTEnv` (:func:`envs.params.make_params`)."""
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
                 or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
@@ -76,33 +110,47 @@ class RotorFLTVectorEnv(VectorEnv):
                 or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1):
             raise ValueError(f"max_episode_steps must be None or an integer >= 1, "
                              f"got {max_episode_steps!r}")
-        check_render_mode(render_mode)
+        self.render_mode = check_render_mode(render_mode)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
-        self.render_mode = render_mode
-        self.core = RotorFLTCore(self.num_envs, config=config, **options)
-        self.single_action_space = spaces.Box(-1.0, 1.0, (len(self.core.controls),),
-                                              np.float32)
-        self.single_observation_space = spaces.Box(self.core.obs_low, self.core.obs_high,
-                                                   dtype=np.float32)
+        params = make_params(
+            config, steps_per_revolution=steps_per_revolution, controls=controls,
+            action_mode=action_mode, observe_loads=observe_loads,
+            observe_controls=observe_controls, observe_flight=observe_flight,
+            reward_weights=reward_weights, advance_ratio=advance_ratio,
+            thrust_level=thrust_level, perturbation=perturbation,
+            control_ranges_deg=control_ranges_deg)
+        self.core = RotorFLTCore(params, self.num_envs)
+        self.single_action_space, self.single_observation_space = spaces_of(params)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
-        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._done = np.zeros(self.num_envs, dtype=bool)
         self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
 
     @property
     def observation_labels(self) -> tuple[str, ...]:
-        return self.core.observation_labels
+        return self.core.params.observation_labels
 
     # ------------------------------------------------------------------ reset
     def _rng(self, i: int, seed: int | None) -> np.random.Generator:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
         return self._rngs[i]
+
+    def _reset(self, mask: np.ndarray, seeds: Sequence[int | None] | None = None,
+               options: Mapping[str, Any] | None = None) -> dict[str, np.ndarray]:
+        """Reset the sub-envs of ``mask`` (:func:`envs.functional.reset_where`), each from its
+        own generator; returns their info arrays."""
+        idx = np.flatnonzero(mask)
+        rngs = [self._rng(int(i), None if seeds is None else seeds[i]) for i in idx]
+        core = self.core
+        core.state, obs, info = F.reset_where(core.params, core.state, mask, rngs, options)
+        self._obs[idx] = obs
+        self._done[idx] = False
+        return info
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -120,112 +168,64 @@ class RotorFLTVectorEnv(VectorEnv):
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if mask is None:
-            idx = np.arange(n)
+            mask = np.ones(n, dtype=bool)
         else:
             mask = np.asarray(mask)
             if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
                 raise ValueError(f"options['reset_mask'] must be a boolean array of shape "
                                  f"({n},) with at least one True, got {mask!r}")
-            idx = np.flatnonzero(mask)
-        rngs = [self._rng(int(i), seeds[i]) for i in idx]
-        obs, info = self.core.reset(idx, rngs, options)
-        self._elapsed[idx] = 0
-        self._done[idx] = False
-        self._obs[idx] = obs
-        return self._obs.copy(), self._vector_info(idx, info)
+        if self.core.state is None and not mask.all():
+            self._reset(np.ones(n, dtype=bool))     # a state for the rotors not reset
+        info = self._reset(mask, seeds, options)
+        out: dict[str, Any] = {}
+        for key, val in info.items():
+            if not key.startswith("_"):
+                arr = np.full(n, "", dtype=object) if key == "termination_reason" else \
+                    np.zeros(n)
+                arr[mask] = val
+                out[key], out[f"_{key}"] = arr, (mask.copy() if key != "termination_reason"
+                                                 else np.zeros(n, dtype=bool))
+        return self._obs.copy(), out
 
     # ------------------------------------------------------------------ step
     def step(self, actions: Any
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        n = self.num_envs
+        """Step every sub-env through one batched call; autoreset and the time limit are the
+        masked reset :meth:`_reset` of the sub-envs that ended (module docstring)."""
+        if self.core.state is None:
+            raise ResetNeeded("Cannot call step() before calling reset()")
         a = np.asarray(actions, dtype=float)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
-        rewards = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        truncated = np.zeros(n, dtype=bool)
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            reset_idx = np.flatnonzero(self._done)
-            step_idx = np.flatnonzero(~self._done)
-        else:
-            reset_idx = np.zeros(0, dtype=np.int64)
-            step_idx = np.arange(n)
-        if not np.all(np.isfinite(a[step_idx])):
+        pending = self._done.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else \
+            np.zeros(self.num_envs, dtype=bool)
+        if not np.all(np.isfinite(a[~pending])):
             raise ValueError(f"action must be finite, got {a!r}")
-        infos: dict[str, Any] = {}
-        if step_idx.size:
-            obs, rew, term, info = self.core.step(step_idx, a[step_idx])
-            self._elapsed[step_idx] += 1
-            self._obs[step_idx] = obs
-            rewards[step_idx] = rew
-            terminated[step_idx] = term
-            if self.max_episode_steps is not None:
-                truncated[step_idx] = self._elapsed[step_idx] >= self.max_episode_steps
-            infos = self._vector_info(step_idx, info)
-        if reset_idx.size:
-            obs, info = self.core.reset(reset_idx, [self._rng(int(i), None) for i in reset_idx])
-            self._elapsed[reset_idx] = 0
-            self._obs[reset_idx] = obs
-            infos = self._merge(infos, self._vector_info(reset_idx, info))
+        a = np.where(pending[:, None], 0.0, a)     # ignored: those sub-envs reset instead
+        core = self.core
+        core.state, obs, rewards, terminated, info, _ = F.step(core.params, core.state, a)
+        self._obs[:] = obs
+        rewards = np.where(pending, 0.0, rewards)
+        terminated &= ~pending
+        truncated = F.truncated(core.state, self.max_episode_steps) & ~pending
+        info["_terminated"] = terminated
+        info["termination_reason"][pending] = ""
+        infos = _masked(info)
+        if pending.any():
+            _overwrite(infos, pending, self._reset(pending))
         done = terminated | truncated
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
-            same = np.flatnonzero(done)
-            final_obs = np.full(n, None, dtype=object)
-            for i in same:
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(done):
                 final_obs[i] = self._obs[i].copy()
-            final_info: dict[str, Any] = {}
-            for key, val in infos.items():
-                if not key.startswith("_"):
-                    final_info[key] = val.copy()
-                    final_info[f"_{key}"] = infos[f"_{key}"] & done
-            obs, info = self.core.reset(same, [self._rng(int(i), None) for i in same])
-            self._elapsed[same] = 0
-            self._obs[same] = obs
-            if "_termination_reason" in infos:
-                infos["_termination_reason"] = infos["_termination_reason"] & ~done
-            infos = self._merge(infos, self._vector_info(same, info))
+            final_info = {k: (v & done if k.startswith("_") else v.copy())
+                          for k, v in infos.items()}
+            _overwrite(infos, done, self._reset(done))
             infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
             infos["final_info"], infos["_final_info"] = final_info, done.copy()
-            done = np.zeros(n, dtype=bool)
         self._done = done if self.autoreset_mode == AutoresetMode.NEXT_STEP else \
-            np.zeros(n, dtype=bool)
+            np.zeros(self.num_envs, dtype=bool)
         return self._obs.copy(), rewards, terminated, truncated, infos
-
-    # ------------------------------------------------------------------ infos
-    def _vector_info(self, idx: np.ndarray, info: Mapping[str, np.ndarray]) -> dict[str, Any]:
-        n = self.num_envs
-        out: dict[str, Any] = {}
-        present = np.zeros(n, dtype=bool)
-        present[idx] = True
-        for key, val in info.items():
-            if key.startswith("_"):
-                continue
-            if key == "termination_reason":
-                arr = np.full(n, "", dtype=object)
-                arr[idx] = val
-                mask = np.zeros(n, dtype=bool)
-                mask[idx] = info["_terminated"]
-            else:
-                arr = np.zeros(n)
-                arr[idx] = val
-                mask = present.copy()
-            out[key], out[f"_{key}"] = arr, mask
-        return out
-
-    def _merge(self, a: dict[str, Any], b: dict[str, Any]) -> dict[str, Any]:
-        """Combine two vector infos of disjoint sub-env sets (b's entries where b's mask)."""
-        out = dict(a)
-        for key, val in b.items():
-            if key.startswith("_"):
-                continue
-            mask = b[f"_{key}"]
-            if key in out:
-                arr = out[key].copy()
-                arr[mask] = val[mask]
-                out[key], out[f"_{key}"] = arr, out[f"_{key}"] | mask
-            else:
-                out[key], out[f"_{key}"] = val, mask.copy()
-        return out
 
     # ------------------------------------------------------------------ misc
     def render(self) -> tuple[np.ndarray, ...] | None:

@@ -48,6 +48,7 @@ residual, or no descent, with the iteration) and carries the history.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,8 @@ from rotor_gym.numerics.integrators import (
 from rotor_gym.parallel import blas_single_thread
 
 __all__ = ["TrimError", "TrimResult", "trim", "shooting_steps", "blade_permutation",
-           "initial_guess", "shooting_problem", "mean_hub_loads"]
+           "initial_guess", "propulsive_guess", "shooting_problem", "mean_hub_loads",
+           "trim_errors", "TRIM_ERRORS"]
 
 
 class TrimError(RuntimeError):
@@ -141,7 +143,17 @@ def blade_permutation(x: np.ndarray, sysm: RotorSystem, shift: int = 1) -> np.nd
 
 
 def initial_guess(sysm: RotorSystem, mode: str, cyclic: bool = False) -> tuple[np.ndarray, float]:
-    """Controls and lambda_i from uniform-inflow closed forms (rigid blade, linear aero).
+    """Controls and lambda_i from uniform-inflow closed forms (rigid blade, linear aero):
+    :func:`propulsive_guess` of the system's configuration in propulsive mode; the configured
+    controls and the system's held inflow in wind-tunnel mode."""
+    if mode == "propulsive":
+        return propulsive_guess(sysm.config, cyclic)
+    return np.array(sysm.config.flight.controls, dtype=float), float(sysm.uniform_inflow)
+
+
+def propulsive_guess(cfg: Config, cyclic: bool = False) -> tuple[np.ndarray, float]:
+    """Controls (4,) in rad and lambda_i of the propulsive trim from uniform-inflow closed forms
+    (rigid blade, linear aero), at the configuration's flight condition.
 
     alpha_s from the force balance with C_H / sigma ~ mu Cd0 / 4. cyclic=False (the study's
     start, and the environments'): zero cyclic and the collective of
@@ -150,34 +162,61 @@ def initial_guess(sysm: RotorSystem, mode: str, cyclic: bool = False) -> tuple[n
     theta_1s = -mu (8/3 theta_0 + 2 theta_tw - 2 lambda) / (1 + 3/2 mu^2) and
     theta_1c = (4/3) mu beta_0 / (1 + mu^2/4), beta_0 the coning of a blade of flap frequency
     nu, solved with the collective of the thrust expression with its mu theta_1s / 2 term."""
-    cfg = sysm.config
     fl, rc = cfg.flight, cfg.rotor
     mu, ct = fl.advance_ratio, rc.solidity * fl.thrust_level
     u = np.array(fl.controls, dtype=float)
-    if mode == "propulsive":
-        ch = rc.solidity * mu * rc.drag_coefficient / 4
-        u[3] = np.arctan((0.5 * mu * mu * fl.flat_plate_area + ch) / max(ct, 1e-6)) \
-            if mu > 0 else 0.0
-        lam_i = momentum_inflow(ct, mu, u[3])
-        lam = mu * np.tan(u[3]) + lam_i
-        tw, mu2 = rc.twist, mu * mu
-        rhs0 = 2 * fl.thrust_level / rc.lift_slope + lam / 2 - tw * (1 + mu2) / 4
-        if not cyclic:
-            u[0] = rhs0 / (1 / 3 + mu2 / 2)
-            u[1] = u[2] = 0.0
-        else:
-            # theta_1s = a0 + a1 theta_0 (zero 1s flapping) in the thrust expression
-            d = 1 + 1.5 * mu2
-            a0, a1 = -mu * (2 * tw - 2 * lam) / d, -mu * (8 / 3) / d
-            u[0] = (rhs0 - mu * a0 / 2) / (1 / 3 + mu2 / 2 + mu * a1 / 2)
-            u[2] = a0 + a1 * u[0]
-            nu2 = cfg.blade.flap_frequency ** 2
-            beta0 = rc.lock_number / nu2 * (u[0] * (1 + mu2) / 8 + tw * (1 / 10 + mu2 / 12)
-                                            + mu * u[2] / 6 - lam / 6)
-            u[1] = (4 / 3) * mu * beta0 / (1 + mu2 / 4)
+    ch = rc.solidity * mu * rc.drag_coefficient / 4
+    u[3] = np.arctan((0.5 * mu * mu * fl.flat_plate_area + ch) / max(ct, 1e-6)) \
+        if mu > 0 else 0.0
+    lam_i = momentum_inflow(ct, mu, u[3])
+    lam = mu * np.tan(u[3]) + lam_i
+    tw, mu2 = rc.twist, mu * mu
+    rhs0 = 2 * fl.thrust_level / rc.lift_slope + lam / 2 - tw * (1 + mu2) / 4
+    if not cyclic:
+        u[0] = rhs0 / (1 / 3 + mu2 / 2)
+        u[1] = u[2] = 0.0
     else:
-        lam_i = float(sysm.uniform_inflow)
+        # theta_1s = a0 + a1 theta_0 (zero 1s flapping) in the thrust expression
+        d = 1 + 1.5 * mu2
+        a0, a1 = -mu * (2 * tw - 2 * lam) / d, -mu * (8 / 3) / d
+        u[0] = (rhs0 - mu * a0 / 2) / (1 / 3 + mu2 / 2 + mu * a1 / 2)
+        u[2] = a0 + a1 * u[0]
+        nu2 = cfg.blade.flap_frequency ** 2
+        beta0 = rc.lock_number / nu2 * (u[0] * (1 + mu2) / 8 + tw * (1 / 10 + mu2 / 12)
+                                        + mu * u[2] / 6 - lam / 6)
+        u[1] = (4 / 3) * mu * beta0 / (1 + mu2 / 4)
     return u, lam_i
+
+
+#: The trim errors of :func:`trim_errors`, in the order of its columns.
+TRIM_ERRORS = ("thrust", "roll_moment", "pitch_moment", "force_balance")
+
+
+def trim_errors(loads: np.ndarray, thrust_level: Any, advance_ratio: Any, shaft_tilt: Any,
+                solidity: float, flat_plate_area: float) -> np.ndarray:
+    """The propulsive-trim errors of revolution-mean hub loads, each divided by sigma.
+
+    Parameters
+    ----------
+    loads : (B, 6) hub load coefficients in the order CT, CH, CY, CQ, CMx, CMy (real or
+        complex: the trim's complex-step Jacobian goes through here).
+    thrust_level : C_T/sigma target, a number or (B,).
+    advance_ratio : mu, a number or (B,).
+    shaft_tilt : alpha_s in rad (positive forward), a number or (B,).
+    solidity, flat_plate_area : sigma and f / (pi R^2).
+
+    Returns
+    -------
+    (B, 4) in the order of :data:`TRIM_ERRORS`: C_T/sigma - target, C_Mx/sigma, C_My/sigma
+    and the force balance (C_T sin alpha_s - C_H cos alpha_s - mu^2 f / 2) / sigma (the
+    propulsive force along the flight path against the parasite drag). :func:`trim` drives
+    them (the force balance only when alpha_s is an unknown) to zero; RotorFLT-v0 rewards them.
+    """
+    ct, ch, cmx, cmy = loads[:, 0], loads[:, 1], loads[:, 4], loads[:, 5]
+    prop = (ct * np.sin(shaft_tilt) - ch * np.cos(shaft_tilt)
+            - 0.5 * advance_ratio * advance_ratio * flat_plate_area)
+    return np.stack([ct / solidity - thrust_level, cmx / solidity, cmy / solidity,
+                     prop / solidity], axis=1)
 
 
 def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=None,
@@ -242,15 +281,11 @@ def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=No
         end = blade_permutation(traj[-1], s) if permute else traj[-1]
         parts = [end - xs]
         if n_ctrl or uniform:
-            ct, ch = loads[:, 0], loads[:, 1]
+            ct = loads[:, 0]
             if n_ctrl:
-                targets = [ct / sig - fl.thrust_level, loads[:, 4] / sig, loads[:, 5] / sig]
-                if n_ctrl == 4:
-                    a_s = u[:, 3]
-                    prop = ct * np.sin(a_s) - ch * np.cos(a_s) \
-                        - 0.5 * mu * mu * fl.flat_plate_area
-                    targets.insert(1, prop / sig)
-                parts.append(np.stack(targets, axis=1))
+                err = trim_errors(loads, fl.thrust_level, mu, u[:, 3], sig,
+                                  fl.flat_plate_area)
+                parts.append(err[:, [0, 3, 1, 2]] if n_ctrl == 4 else err[:, :3])
             if uniform:
                 lam_i = zz[:, -1]                        # momentum theory, lambda_i unknown
                 lam = mu * np.tan(u[:, 3]) + lam_i
