@@ -4,7 +4,11 @@
 vectorization_mode="vector_entry_point")`` for the batched env). This package holds:
 
 * :class:`RotorFLTEnv` (``envs.rotor_flt``): the single environment; its docstring documents
-  the spaces (a table of every observation index), reward, options and episode end;
+  the spaces (a table of every observation index), reward, options and episode end. It and
+  the vector env are thin shells over the frozen :class:`~envs.params.RotorFLTParams`
+  (``envs.params``), the state value :class:`~envs.state.RotorFLTState` (``envs.state``) and
+  the pure functions of ``envs.functional`` (``initial``, ``transition``, ``observation``,
+  ``reward``, ``terminal``, ``info``);
 * :class:`RotorFLTVectorEnv` (``envs.vector``): N rotors through one batched right-hand side,
   Gymnasium 1.x autoreset modes;
 * :class:`SB3VecEnvAdapter` / :func:`as_sb3_vec_env` (``envs.sb3``, needs stable-baselines3):
@@ -27,12 +31,15 @@ from typing import Any
 
 from .controllers import PITrimController, run_demo_episode, run_pi_episode
 from .floquet_check import FloquetCheckResult, floquet_check
+from .params import RotorFLTParams, make_params
 from .residual_trim import PIResidualTrim
 from .rotor_flt import RotorFLTCore, RotorFLTEnv
+from .state import RotorFLTState
 from .vector import RotorFLTVectorEnv
 from .wrappers import DampingRecorder
 
-__all__ = ["RotorFLTEnv", "RotorFLTVectorEnv", "RotorFLTCore", "SB3VecEnvAdapter",
+__all__ = ["RotorFLTEnv", "RotorFLTVectorEnv", "RotorFLTCore", "RotorFLTParams",
+           "RotorFLTState", "make_params", "SB3VecEnvAdapter",
            "as_sb3_vec_env", "DampingRecorder", "floquet_check", "FloquetCheckResult",
            "PITrimController", "run_pi_episode", "run_demo_episode", "PIResidualTrim"]
 
