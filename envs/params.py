@@ -25,7 +25,8 @@ from .trim_task import TRIM_TARGETS
 
 __all__ = [
     "RotorFLTParams", "make_params", "make_config", "parse_reset_options",
-    "check_render_mode", "CONTROL_NAMES", "DEFAULT_CONTROLS", "CONTROL_RANGES_DEG",
+    "check_render_mode", "check_vector_keywords", "CONTROL_NAMES", "DEFAULT_CONTROLS",
+    "CONTROL_RANGES_DEG",
     "CONTROL_RANGE_LIMIT_DEG", "MAX_INCREMENT_DEG", "DISPLACEMENT_SCALE", "VELOCITY_SCALE",
     "WAKE_SCALE", "LOAD_SCALE", "ADVANCE_RATIO_SCALE", "THRUST_LEVEL_SCALE", "OBS_CLIP",
     "DEFAULT_REWARD_WEIGHTS", "ADVANCE_RATIO_LIMITS", "THRUST_LEVEL_LIMITS",
@@ -173,6 +174,20 @@ def check_render_mode(render_mode: str | None) -> str | None:
         raise ValueError(f"render_mode must be None or one of {RENDER_MODES}, "
                          f"got {render_mode!r}")
     return render_mode
+
+
+def check_vector_keywords(num_envs: Any, max_episode_steps: Any) -> tuple[int, int | None]:
+    """``num_envs`` (an integer >= 1) and ``max_episode_steps`` (None or an integer >= 1) of
+    the vector env."""
+    def count(v: Any) -> bool:
+        return not isinstance(v, bool) and isinstance(v, (int, np.integer)) and v >= 1
+
+    if not count(num_envs):
+        raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+    if max_episode_steps is not None and not count(max_episode_steps):
+        raise ValueError(f"max_episode_steps must be None or an integer >= 1, "
+                         f"got {max_episode_steps!r}")
+    return int(num_envs), None if max_episode_steps is None else int(max_episode_steps)
 
 
 def _steps_per_revolution(value: Any, sysm: RotorSystem) -> int:

@@ -23,6 +23,11 @@ Autoresets use the constructor's flight-condition keywords (``advance_ratio``,
 ``thrust_level``, ``perturbation``: numbers or ranges) and each sub-env's own generator.
 Infos are dicts of arrays with boolean ``_key`` masks (Gymnasium's vector convention);
 ``termination_reason`` is set where ``_termination_reason`` is True.
+
+A step is one :func:`envs.functional.step` of all N sub-envs (those waiting for a
+``NEXT_STEP`` reset get a zero action and their results are discarded), then
+:func:`envs.functional.reset_where` of the sub-envs that the mode resets; the time limit is
+:func:`envs.functional.truncated`. The single env's reset is the same ``reset_where``.
 """
 
 from __future__ import annotations
@@ -40,7 +45,14 @@ from gymnasium.vector.utils import batch_space
 from rotor_gym import Config
 
 from . import functional as F
-from .params import DEFAULT_CONTROLS, RENDER_MODES, FlightSpec, check_render_mode, make_params
+from .params import (
+    DEFAULT_CONTROLS,
+    RENDER_MODES,
+    FlightSpec,
+    check_render_mode,
+    check_vector_keywords,
+    make_params,
+)
 from .rotor_flt import RotorFLTCore, spaces_of
 
 __all__ = ["RotorFLTVectorEnv"]
@@ -102,19 +114,11 @@ class RotorFLTVectorEnv(VectorEnv):
                  render_mode: str | None = None) -> None:
         """``num_envs``, the time limit ``max_episode_steps`` and ``autoreset_mode``, then the
         keywords of :class:`~envs.rotor_flt.RotorFLTEnv` (:func:`envs.params.make_params`)."""
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) \
-                or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        if max_episode_steps is not None and (
-                isinstance(max_episode_steps, bool)
-                or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1):
-            raise ValueError(f"max_episode_steps must be None or an integer >= 1, "
-                             f"got {max_episode_steps!r}")
+        self.num_envs, self.max_episode_steps = check_vector_keywords(num_envs,
+                                                                      max_episode_steps)
         self.render_mode = check_render_mode(render_mode)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
-        self.num_envs = int(num_envs)
-        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         params = make_params(
             config, steps_per_revolution=steps_per_revolution, controls=controls,
             action_mode=action_mode, observe_loads=observe_loads,
