@@ -15,7 +15,8 @@ RotorFLT-v0:
   env:
     action_form: residual-pi
     reward: log
-    observe: errors
+    observe: state
+    correction_weight: 3.0
     scale_deg: 0.5
     episode_steps: 40
     advance_ratio: [0.0, 0.4]

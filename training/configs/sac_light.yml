@@ -1,7 +1,7 @@
-# rl-zoo format (without rl-zoo): the RotorFLT-v0 entry; env: this project's options
+# rl-zoo format (without rl-zoo): the RotorFLT-v0 entry; env: this project's options (docs/training.md)
 RotorFLT-v0:
   policy: MlpPolicy
-  n_timesteps: 20000
+  n_timesteps: 150000
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
@@ -15,7 +15,8 @@ RotorFLT-v0:
   env:
     action_form: residual-pi
     reward: log
-    observe: errors
+    observe: state
+    correction_weight: 3.0
     scale_deg: 0.5
     episode_steps: 40
     advance_ratio: [0.0, 0.4]
