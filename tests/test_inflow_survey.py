@@ -110,3 +110,21 @@ def test_bad_survey_files_name_the_file_and_column(tmp_path):
         read_inflow_survey(f)
     with pytest.raises(SurveyError, match="0.5"):
         langley_case("0.5")
+
+
+def test_committed_correlation_says_what_the_docs_say():
+    """Not a validation: the claims of docs/wake.md about the committed benchmark result
+    (benchmarks/results/langley_inflow.json) hold for that file."""
+    import json
+    from pathlib import Path
+
+    res = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results"
+                      / "langley_inflow.json").read_text())
+    for key in LANGLEY_SURVEY:
+        models = {k: v for k, v in res[key].items() if k not in ("measured", "figures")}
+        assert len(models) == 26 and {"rms", "mean_error", "kx", "ky"} <= set(models["uniform"])
+        assert min(models, key=lambda k: models[k]["rms"]) == "pitt-peters"
+        assert all(v["mean_error"] > 0 for v in models.values())      # too much downwash
+    worse = [k for k, v in res["0.35"].items() if k.startswith("peters-he")
+             and v["rms"] > res["0.35"]["uniform"]["rms"]]
+    assert len(worse) == 16

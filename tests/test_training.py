@@ -148,3 +148,20 @@ def test_correction_price_and_the_task_cyclic_range():
     assert np.degrees(core.control_high[1:3]).tolist() == pytest.approx([15.0, 15.0])
     with pytest.raises(ValueError, match="correction_weight"):
         make_env("light", {"correction_weight": -1.0})
+
+
+@pytest.mark.parametrize("rotor", ["light", "baseline"])
+def test_committed_rl_result_meets_the_targets(rotor):
+    """Not a validation: benchmarks/results/rl_trim.json, the committed result that
+    docs/training.md quotes, meets issue 13's targets on both rotors (median residual and
+    time to trim at or below PI's, every final control within 0.1 deg of the Newton trim)."""
+    from training.runs import ROOT
+
+    res = json.loads((ROOT / "benchmarks" / "results" / "rl_trim.json").read_text())[rotor]
+    learned = {k: v for k, v in res.items() if k not in ("pi", "newton")}
+    assert learned
+    for s in learned.values():
+        assert s["median_final_residual"] <= res["pi"]["median_final_residual"]
+        assert s["median_time_to_trim"] <= res["pi"]["median_time_to_trim"]
+        assert s["max_control_error_deg"] < 0.1 and len(s["points"]) == 15
+        assert {"training_wall_s", "training_env_steps_per_s"} <= set(s)
