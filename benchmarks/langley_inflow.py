@@ -16,6 +16,7 @@ docs/figures/langley_maps_mu*.png and langley_cuts_mu*.png. The data are read fr
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from _common import report
 from rotor_gym import trim
 from rotor_gym.analysis.inflow_survey import (
     LANGLEY_SURVEY,
+    SurveyError,
     compare_inflow,
     langley_case,
     langley_data_dir,
@@ -179,4 +181,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except SurveyError as err:          # a missing or malformed data file: one line
+        sys.exit(f"langley_inflow: error: {err}")
