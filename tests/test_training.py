@@ -165,3 +165,19 @@ def test_committed_rl_result_meets_the_targets(rotor):
         assert s["median_time_to_trim"] <= res["pi"]["median_time_to_trim"]
         assert s["max_control_error_deg"] < 0.1 and len(s["points"]) == 15
         assert {"training_wall_s", "training_env_steps_per_s"} <= set(s)
+
+
+def test_committed_other_seeds_meet_the_light_targets():
+    """Not a validation: seeds 1 and 2 of the shipped light setting
+    (benchmarks/results/rl_trim_seeds.json), as docs/training.md says: residual lower than
+    PI's at all 15 points, time to trim at or below PI's at 14, control errors below 0.1 deg."""
+    from training.runs import ROOT
+
+    res = json.loads((ROOT / "benchmarks" / "results" / "rl_trim_seeds.json").read_text())
+    for seed in ("1", "2"):
+        pi, sac = res[seed]["pi"], res[seed]["sac"]
+        pairs = list(zip(sac["points"], pi["points"]))
+        assert sum(a["final_residual"] < b["final_residual"] for a, b in pairs) == 15
+        assert sum((a["time_to_trim"] or 41) <= (b["time_to_trim"] or 41)
+                   for a, b in pairs) == 14
+        assert sac["max_control_error_deg"] < 0.1
