@@ -205,13 +205,16 @@ def normalized_errors(errors: np.ndarray) -> np.ndarray:
     return np.clip(norm, -ERROR_CLIP, ERROR_CLIP)
 
 
-def reward(params: RotorFLTParams, state: RotorFLTState, next_state: RotorFLTState
-           ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def reward(params: RotorFLTParams, state: RotorFLTState, next_state: RotorFLTState,
+           errors: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Rewards (N,) of the step from ``state`` to ``next_state`` and their terms by name:
-    -w_t (e_t / s_t)^2 per trim target, -w_action sum (du / d)^2 for the control change."""
+    -w_t (e_t / s_t)^2 per trim target, -w_action sum (du / d)^2 for the control change.
+    ``errors``: :func:`trim_errors_of` ``next_state`` when the caller has them already."""
     ci = params.control_index
     du = (next_state.u[:, ci] - state.u[:, ci]) / params.action_scale
-    norm = normalized_errors(trim_errors_of(params, next_state))
+    if errors is None:
+        errors = trim_errors_of(params, next_state)
+    norm = normalized_errors(errors)
     w = params.reward_weights
     terms = {t: -w[t] * norm[:, j] ** 2 for j, t in enumerate(TRIM_TARGETS)}
     terms["action_change"] = -w["action_change"] * np.sum(du ** 2, axis=1)
@@ -260,10 +263,13 @@ def observation(params: RotorFLTParams, state: RotorFLTState) -> np.ndarray:
 
 
 def info(params: RotorFLTParams, state: RotorFLTState, terms: Mapping[str, np.ndarray],
-         terminated: np.ndarray, reason: np.ndarray) -> dict[str, np.ndarray]:
+         terminated: np.ndarray, reason: np.ndarray, errors: np.ndarray | None = None
+         ) -> dict[str, np.ndarray]:
     """The info arrays (N,) of the rotors in ``state`` (keys: docs/env.md, Task and reward;
-    ``_terminated`` and ``termination_reason`` for the shells)."""
-    errors = trim_errors_of(params, state)
+    ``_terminated`` and ``termination_reason`` for the shells). ``errors``: as in
+    :func:`reward`."""
+    if errors is None:
+        errors = trim_errors_of(params, state)
     out: dict[str, np.ndarray] = {}
     for j, t in enumerate(TRIM_TARGETS):
         out[f"error_{t}"] = errors[:, j].copy()
@@ -288,9 +294,11 @@ def info(params: RotorFLTParams, state: RotorFLTState, terms: Mapping[str, np.nd
 def step(params: RotorFLTParams, state: RotorFLTState, actions: np.ndarray) -> Step:
     """:func:`transition` and everything the env returns of it (see :data:`Step`)."""
     nxt, traj = transition(params, state, actions)
-    rew, terms = reward(params, state, nxt)
+    errors = trim_errors_of(params, nxt)            # once, for the reward and the info
+    rew, terms = reward(params, state, nxt, errors)
     term, reason = terminal(params, nxt)
-    return nxt, observation(params, nxt), rew, term, info(params, nxt, terms, term, reason), traj
+    return (nxt, observation(params, nxt), rew, term,
+            info(params, nxt, terms, term, reason, errors), traj)
 
 
 def reset_where(params: RotorFLTParams, state: RotorFLTState | None, mask: np.ndarray,

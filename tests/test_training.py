@@ -148,6 +148,8 @@ def test_correction_price_and_the_task_cyclic_range():
     assert np.degrees(core.control_high[1:3]).tolist() == pytest.approx([15.0, 15.0])
     with pytest.raises(ValueError, match="correction_weight"):
         make_env("light", {"correction_weight": -1.0})
+    with pytest.raises(RunError, match="cyclic_range_deg"):
+        make_env("light", {"cyclic_range_deg": -5})
 
 
 @pytest.mark.parametrize("rotor", ["light", "baseline"])

@@ -101,7 +101,13 @@ def load_hyperparams(path: Path, algo: str) -> dict[str, Any]:
 
 def task_control_ranges(cyclic_range_deg: float) -> dict[str, tuple[float, float]]:
     """The env's ``control_ranges_deg`` of the trim task: both cyclics +-``cyclic_range_deg``."""
-    c = float(cyclic_range_deg)
+    try:
+        c = float(cyclic_range_deg)
+    except (TypeError, ValueError):
+        c = float("nan")
+    if not 0.0 < c <= 30.0:
+        raise RunError(f"env.cyclic_range_deg must be a number in (0, 30] deg, "
+                       f"got {cyclic_range_deg!r}")
     return {"lateral_cyclic": (-c, c), "longitudinal_cyclic": (-c, c)}
 
 
