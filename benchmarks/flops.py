@@ -28,16 +28,20 @@ PEAK_GFLOPS_PER_CORE = CLOCK_GHZ * FLOPS_PER_CYCLE
 
 # flops of one aerodynamic point of the section block (equations.rotor_eval): velocities
 # (u_r, U_T, U_P: 14), lift, drag and moment (C_l U^2: 8 and a division, the loads: 10),
-# the load on the wake (3), the pitch-rate terms (8 and a sine and a cosine); sqrt of U^2
+# the load on the wake (3), the pitch-rate terms (10: their sine and cosine of the pitch are
+# the pitch angles' below); sqrt of U^2
 AERO_POINT = 35
-AERO_POINT_PITCH_RATE = 10 + 2
+AERO_POINT_PITCH_RATE = 10
+# the pitch angles at a structural point (equations._pitch_angles): sin and cos of the pitch
+# by angle addition (6), of its double (4)
+ANGLES_POINT = 10
 AERO_POINT_REVERSE_FLOW = 1
 
 
-def _spans_nnz(m: Any) -> int:
-    """Multiply-adds of f = x_blade @ S_lin over the stored nonzero column ranges."""
-    sp = m.spans
-    return int((sp[..., 1] - sp[..., 0]).sum())
+def _spans_nnz(sp: Any) -> int:
+    """Multiply-adds over stored nonzero column ranges (rows, K, 2) (Model.spans of S_lin,
+    Model.pt_spans of the projection)."""
+    return int((sp[..., 1].astype(int) - sp[..., 0].astype(int)).sum())
 
 
 def per_rhs(sysm: Any, complex_step: bool = False, batch: int = 1) -> dict[str, float]:
@@ -48,11 +52,12 @@ def per_rhs(sysm: Any, complex_step: bool = False, batch: int = 1) -> dict[str, 
     m = sysm.model
     c = 2.0 if complex_step else 1.0        # real table x complex state: 2 real multiply-adds
     cc = 3.0 if complex_step else 1.0       # complex x complex product: 6 flops for 2
-    blade = (2 * _spans_nnz(m) * c                    # f = x @ S_lin (nonzero ranges)
+    blade = (2 * _spans_nnz(m.spans) * c              # f = x @ S_lin (nonzero ranges)
              + 2 * 2 * m.Ns * m.Ns * c                # udot and the Coriolis tail integrals
              + 5 * m.Ns * cc                          # integrand, vd_int
-             + 2 * m.n * m.nfields * c                # projection of the nonlinear fields
-             + (6 * m.Ns + 8 * m.Nb) * cc)            # fields (tension, bending products)
+             + 2 * _spans_nnz(m.pt_spans) * c         # projection (nonzero ranges)
+             + (6 * m.Ns + 8 * m.Nb) * cc             # fields (tension, bending products)
+             + ANGLES_POINT * m.Ns * cc)              # pitch angles
     aero = m.Na * (AERO_POINT + AERO_POINT_PITCH_RATE * m.pitch_rate
                    + AERO_POINT_REVERSE_FLOW * m.reverse_flow) * cc
     wake = 0.0

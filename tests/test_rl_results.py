@@ -222,18 +222,21 @@ def test_baseline_seeds_are_their_seeds_and_the_docs_claims():
 
 
 def test_regression_guard_baseline_pi_is_the_committed_one():
-    """Regression guard (docs/training.md: PI re-evaluated gives the committed numbers bit
-    for bit, so the committed seed 0 of SAC 30k is compared on the same env): PI over the
-    baseline rotor's nominal grid, evaluated now."""
+    """Regression guard (docs/training.md: PI re-evaluated gives the committed numbers to
+    1e-12 relative and the same revolutions to trim, so the committed seed 0 of SAC 30k is
+    compared on the same env): PI over the baseline rotor's nominal grid, evaluated now."""
     from training import evaluate as ev
 
     newton = ev._case_newton("baseline", None, ev.GRID)
     got = ev._summary(ev.evaluate_controller("pi", "baseline", ev.GRID), newton)
     want = RES["baseline"]["pi"]
-    for key in ("median_final_residual", "median_time_to_trim", "max_control_error_deg"):
-        assert got[key] == want[key], key
-    assert [p["final_residual"] for p in got["points"]] == [
-        p["final_residual"] for p in want["points"]]
+    assert got["median_time_to_trim"] == want["median_time_to_trim"]
+    for key in ("median_final_residual", "max_control_error_deg"):
+        assert got[key] == pytest.approx(want[key], rel=1e-12, abs=0.0), key
+    assert [p["time_to_trim"] for p in got["points"]] == [
+        p["time_to_trim"] for p in want["points"]]
+    assert [p["final_residual"] for p in got["points"]] == pytest.approx(
+        [p["final_residual"] for p in want["points"]], rel=1e-12, abs=0.0)
     walls = RES["baseline"]["seeds"]["sac-30k"]["training_wall_s"][1:]
     assert all(abs(w - 3530) < 30 for w in walls)
     assert "about 3530 s each" in " ".join(DOCS.split())

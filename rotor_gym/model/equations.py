@@ -47,8 +47,10 @@ _jit = njit(cache=_CACHE, nogil=True, fastmath=_FASTMATH)
 # numba's reference counting: with it, every call that passes the Model and Work tuples
 # (about 70 arrays) counted each array up and down with atomic instructions, about a third of
 # the run time of a small rotor. Only the drivers (propagate_batch, evaluate_batch, make_work)
-# allocate, and they keep every array alive while the evaluations run.
-_jit_flat = njit(cache=_CACHE, nogil=True, fastmath=_FASTMATH, _nrt=False)
+# allocate, and they keep every array alive while the evaluations run. A division by zero
+# gives IEEE inf or NaN (error_model "numpy": no test and exception per division, which kept
+# the point loops from vectorizing); such a rotor is non-finite and dies, as any other.
+_jit_flat = njit(cache=_CACHE, nogil=True, fastmath=_FASTMATH, _nrt=False, error_model="numpy")
 # What rotor_eval computes: a bit mask, always a runtime value (a literal True or False
 # argument would make numba compile one more specialization of rotor_eval for it).
 EVAL_DX, EVAL_HUB, EVAL_AERO, EVAL_SECTIONS = 1, 2, 4, 8
@@ -83,17 +85,17 @@ class InverseTables(NamedTuple):
 # argument of a compiled function is 7-9 parameters of it, and compile time grows with them).
 # pts_s, at the structural points: quadrature weight, x, built-in twist theta_pre (rad:
 # theta_tw x, plus a table's twist), fraction of the control pitch the section turns with,
-# mass per length m / m0, m times the weight, sin and cos of 2 theta_pre
+# mass per length m / m0, m times the weight, sin and cos of theta_pre
 S_W, S_X, S_PRE, S_CTL, S_MASS, S_WM, S_TW = 0, 1, 2, 3, 4, 5, 6
 S_ROWS = 8
 # pts_b, at the bending stations: x, theta_pre, the control fraction of the bending axes
-# (blade.coupling, or the pitch bearing's mask), sin and cos of 2 theta_pre
+# (blade.coupling, or the pitch bearing's mask), sin and cos of theta_pre
 B_X, B_PRE, B_CTL, B_TW = 0, 1, 2, 3
 B_ROWS = 5
 # pts_a, at the aerodynamic points: weight, x, theta_pre, control fraction, (gamma / 6a) c / c0
 # (lift and drag), (gamma / 6a) cbar C_m0 (c / c0)^2 (pitching moment), cbar / 2 (c / c0)
 # (U_P at the three-quarter chord), (gamma / 6a)(pi / 2) cbar (c / c0)^2 (noncirculatory
-# lift), (gamma / 6a)(pi / 4) cbar^2 (c / c0)^3 (pitch damping), sin and cos of 2 theta_pre;
+# lift), (gamma / 6a)(pi / 4) cbar^2 (c / c0)^3 (pitch damping), sin and cos of theta_pre;
 A_W, A_X, A_PRE, A_CTL, A_KA, A_KM, A_HC, A_KNC, A_KPD, A_TW = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 # then the section model's (rotor_gym.model.airfoil): the tip-loss row (B-factor mask, or
 # Prandtl's (Q/2)(1 - r)/r) and (gamma / 6a) cbar (c / c0)^2 (a table's pitching moment)
@@ -181,7 +183,8 @@ class Model(NamedTuple):
     inv: InverseTables      # L(X)^-1 of the inflow (Peters-He series, Pitt-Peters closed form)
     A0T: np.ndarray         # (2n, 2n) one blade's structural operator A0, transposed
     E0T: np.ndarray         # exp(A0 h / 2), transposed
-    spans: np.ndarray       # (2n, K, 2) int: nonzero column ranges [lo, hi) of each S_lin row
+    spans: np.ndarray       # (2n, K, 2) uint64: nonzero column ranges [lo, hi) of each S_lin row
+    pt_spans: np.ndarray    # (n, K, 2) int: nonzero column ranges [lo, hi) of each PT row
     # section model (rotor_gym.model.airfoil): 0 the closed-form linear section, 1 a table
     airfoil_kind: int
     plain_section: bool     # the linear section without compressibility or tip loss
@@ -217,17 +220,42 @@ def _mac_dispatch(acc, r, x):
     return impl
 
 
+def _sqrt(x):
+    """The square root (compiled: math.sqrt for a real x, an instruction the point loops
+    vectorize; np.sqrt for a complex one)."""
+    return np.sqrt(x)
+
+
+@overload(_sqrt, jit_options={"cache": _CACHE, "nogil": True, "fastmath": _FASTMATH,
+                              "_nrt": False}, inline="always")
+def _sqrt_dispatch(x):
+    if isinstance(x, types.Complex):
+        def impl(x):
+            return np.sqrt(x)
+        return impl
+
+    def impl(x):
+        return math.sqrt(x)
+    return impl
+
+
 @_jit_flat
-def _harmonics_row(w_r, w_sine, nw, psi, row):
+def _harmonics_row(w_r, w_sine, nw, psi, cpsi, spsi, row):
     """cos(r psi) for cosine wake states, sin(r psi) for sine states (exact angles): r =
-    ``w_r`` the harmonic of each of the nw states, ``w_sine`` 1 for sine states."""
+    ``w_r`` the harmonic of each of the nw states, ``w_sine`` 1 for sine states; ``cpsi``,
+    ``spsi`` = cos psi, sin psi (r = 1: the caller has them; r = 0: 1 and 0)."""
     r_last, s_last, val = -1.0, -1.0, 0.0
     for j in range(nw):
         # the S states of a harmonic are adjacent: one library call per harmonic and kind
         if w_r[j] != r_last or w_sine[j] != s_last:
             r_last, s_last = w_r[j], w_sine[j]
-            a = r_last * psi
-            val = math.sin(a) if s_last != 0.0 else math.cos(a)
+            if r_last == 0.0:
+                val = 0.0 if s_last != 0.0 else 1.0
+            elif r_last == 1.0:
+                val = spsi if s_last != 0.0 else cpsi
+            else:
+                a = r_last * psi
+                val = math.sin(a) if s_last != 0.0 else math.cos(a)
         row[j] = val
 
 
@@ -403,34 +431,42 @@ def _inverse_influence_generic(m, X, z, out, coef, lmat):
                 brow = basis[j, c]
                 for i in range(nb):
                     lrow[i] = _mac(lrow[i], brow[i], aj)
+        ob, zb = out[off:off + nb], z[off:off + nb]      # 1-D views: no wraparound tests
         for i in range(nb):
-            out[off + i] = 0.0 * lmat[0, 0]
+            ob[i] = 0.0 * lmat[0, 0]
         for c in range(nb):
-            zc = z[off + c]
+            zc = zb[c]
+            lrow = lmat[c]
             for i in range(nb):
-                out[off + i] += lmat[c, i] * zc
+                ob[i] += lrow[i] * zc
 
 
 @_jit_flat
-def _double_angles(theta2, pre, ctl, phi, tw, has_torsion, s2, c2, G):
-    """sin, cos of 2 (c theta + theta_pre + phi) at G points (theta2 = 2 theta, c = ``ctl``
-    the fraction of the control pitch, theta_pre = ``pre`` the built-in twist). Without
-    torsion (phi = 0) by angle addition from ``tw`` (2, G) = sin, cos of 2 theta_pre: two
-    library calls per run of points with one ``ctl`` instead of 2 G."""
+def _pitch_angles(theta, pre, ctl, phi, tw, has_torsion, s1, c1, s2, c2, G):
+    """sin, cos of theta_s = c theta + theta_pre + phi and of 2 theta_s at G points (theta the
+    control pitch, c = ``ctl`` the fraction of it the section turns with, theta_pre = ``pre``
+    the built-in twist, phi the elastic torsion): two library calls per point with torsion,
+    and without it (phi = 0) two per run of points with one ``ctl``, by angle addition from
+    ``tw`` (2, G) = sin, cos of theta_pre. The double angle from the single one (2 s c,
+    c^2 - s^2): the aerodynamic points need both, the structure the double one."""
     if has_torsion:
         for g in range(G):
-            th2 = ctl[g] * theta2 + 2.0 * (pre[g] + phi[g])
-            s2[g] = np.sin(th2)
-            c2[g] = np.cos(th2)
-        return
-    last, s0, c0 = -1.0, 0.0, 1.0
+            th = ctl[g] * theta + pre[g] + phi[g]
+            s1[g] = np.sin(th)
+            c1[g] = np.cos(th)
+    else:
+        last, s0, c0 = -1.0, 0.0 * theta, 1.0 + 0.0 * theta
+        for g in range(G):
+            if ctl[g] != last:
+                last = ctl[g]
+                a = last * theta
+                s0, c0 = np.sin(a), np.cos(a)
+            s1[g] = s0 * tw[1, g] + c0 * tw[0, g]
+            c1[g] = c0 * tw[1, g] - s0 * tw[0, g]
     for g in range(G):
-        if ctl[g] != last:
-            last = ctl[g]
-            a = last * theta2
-            s0, c0 = np.sin(a), np.cos(a)
-        s2[g] = s0 * tw[1, g] + c0 * tw[0, g]
-        c2[g] = c0 * tw[1, g] - s0 * tw[0, g]
+        sg, cg = s1[g], c1[g]
+        s2[g] = 2.0 * (sg * cg)
+        c2[g] = (cg - sg) * (cg + sg)
 
 
 @_jit_flat
@@ -462,10 +498,13 @@ class Work(NamedTuple):
     """Scratch arrays of one rotor evaluation (dtype of the state)."""
 
     f: np.ndarray           # (ncols,) f = x_blade @ S_lin
-    pts: np.ndarray         # (11, max(Ns, Nb, Na)) per-point scratch, rows: the integrand of
+    pts: np.ndarray         # (20, max(Ns, Nb, Na)) per-point scratch, rows: the integrand of
     #                         u_dot, u_dot, the Coriolis tail, sin and cos of the double
-    #                         angles at the structural points, the bending stations and the
-    #                         aerodynamic points, the inflow, the load on the wake
+    #                         pitch angles at the structural points, the bending stations and
+    #                         the aerodynamic points, the inflow, the load on the wake, then
+    #                         sin and cos of the pitch angle at the structural, aerodynamic
+    #                         points and bending stations, U_T, U_P and the pitching moment at the
+    #                         aerodynamic points
     fields: np.ndarray
     tab: np.ndarray
     tau: np.ndarray
@@ -491,7 +530,7 @@ def make_work(m, like):
     cache = np.zeros((7, max(nw, nl, rank)))
     cache[0, 0] = np.nan
     inv = InverseWork(np.zeros(rank, dt), np.zeros((nl, nl), dt), np.zeros((2, nl, nl)), cache)
-    return Work(np.zeros(m.ncols, dt), np.zeros((11, g), dt), np.zeros(max(m.nfields, 1), dt),
+    return Work(np.zeros(m.ncols, dt), np.zeros((20, g), dt), np.zeros(max(m.nfields, 1), dt),
                 np.zeros((m.Q, nw)), np.zeros(nw, dt), np.zeros(nw, dt), np.zeros(m.n, dt),
                 np.zeros(6, dt), np.zeros(6, dt),
                 np.zeros(m.nstate, dt), np.zeros(1, dt), np.zeros((1, 12, 1), dt), inv)
@@ -550,8 +589,8 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             dx[m.nbs + j] = zero
     # arrays bound to locals once: an attribute of the Model / Work tuples read inside a loop
     # costs an atomic reference-count increment and decrement per iteration
-    blade_psi, spans, S_lin, run_s, PT, w_phi, w_G = (
-        m.blade_psi, m.spans, m.S_lin, m.run_s, m.PT, m.w_phi, m.w_G)
+    blade_psi, spans, S_lin, run_s, PT, pt_spans, w_phi, w_G = (
+        m.blade_psi, m.spans, m.S_lin, m.run_s, m.PT, m.pt_spans, m.w_phi, m.w_G)
     ps, pb, pa, modal, wv = m.pts_s, m.pts_b, m.pts_a, m.modal, m.wake_v
     xs, wm_s, mass_s, pre_s, ctl_s, tw_s = (ps[S_X], ps[S_WM], ps[S_MASS], ps[S_PRE],
                                             ps[S_CTL], ps[S_TW:S_TW + 2])
@@ -563,6 +602,10 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
     wp = w.pts
     integ, udot, tail, s2, c2 = wp[0], wp[1], wp[2], wp[3], wp[4]
     s2b_buf, c2b_buf, s2a_buf, c2a_buf, lam, lw = wp[5], wp[6], wp[7], wp[8], wp[9], wp[10]
+    # sin, cos of the section pitch itself: at the structural points (the aerodynamic points'
+    # with shared_angles), at the aerodynamic points, and scratch for the bending stations'
+    s1, c1, s1a_buf, c1a_buf, s1b_buf, c1b_buf = wp[11], wp[12], wp[13], wp[14], wp[15], wp[16]
+    ut_buf, up_buf, mom_buf = wp[17], wp[18], wp[19]
     qdd = w.qdd
     # the section model's scalars and tables, for the sections other than the plain linear one
     sk = (m.airfoil_kind, m.half_a, m.cd, m.prandtl_glauert, m.tip_mach, m.tip_loss_kind)
@@ -581,21 +624,25 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             xi = x[xo + i]
             if xi == 0.0:
                 continue
+            srow = S_lin[i]                           # a 1-D view: the loop vectorizes
             for k in range(spans.shape[1]):          # a flap state has no lag fields, ...
                 for j in range(spans[i, k, 0], spans[i, k, 1]):
-                    f[j] = _mac(f[j], S_lin[i, j], xi)
+                    f[j] = _mac(f[j], srow[j], xi)
         # foreshortening rate u_dot = -int_0^x (v' v_dot' + w' w_dot') and the Coriolis tension
         # int_x^1 m v_dot = int_0^1 m v_dot - int_0^x m v_dot
+        # (the fields at the points as 1-D views, as at the aerodynamic points below)
+        vp_s, vpd_s = f[m.o_vp_s:m.o_vp_s + Ns], f[m.o_vpd_s:m.o_vpd_s + Ns]
+        wp_s, wpd_s = f[m.o_wp_s:m.o_wp_s + Ns], f[m.o_wpd_s:m.o_wpd_s + Ns]
+        vd_s = f[m.o_vd_s:m.o_vd_s + Ns]
         vd_int = zero
         for g in range(Ns):
-            integ[g] = (f[m.o_vp_s + g] * f[m.o_vpd_s + g]
-                        + f[m.o_wp_s + g] * f[m.o_wpd_s + g])
+            integ[g] = vp_s[g] * vpd_s[g] + wp_s[g] * wpd_s[g]
             udot[g] = zero
             tail[g] = zero
-            vd_int += f[m.o_vd_s + g] * wm_s[g]
+            vd_int += vd_s[g] * wm_s[g]
         for h in range(Ns):
             a = integ[h]
-            b = f[m.o_vd_s + h] * mass_s[h]
+            b = vd_s[h] * mass_s[h]
             for g in range(Ns):
                 udot[g] = _mac(udot[g], run_s[h, g], a)
                 tail[g] = _mac(tail[g], run_s[h, g], b)
@@ -605,30 +652,34 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
         o_r, o_m = o_p + Nb, o_p + 2 * Nb
         o_f3 = o_p + 3 * Nb
         o_f2, o_fm = o_f3 + Na, o_f3 + 2 * Na
-        _double_angles(2.0 * th_ctrl, pre_s, ctl_s, f[m.o_phi_s:m.o_phi_s + Ns], tw_s,
-                       m.has_torsion, s2, c2, Ns)
+        _pitch_angles(th_ctrl, pre_s, ctl_s, f[m.o_phi_s:m.o_phi_s + Ns], tw_s,
+                      m.has_torsion, s1, c1, s2, c2, Ns)
+        fl_u, fl_s2 = fl[:Ns], fl[o_s2:o_s2 + Ns]
+        fl_aw, fl_av = fl[o_aw:o_aw + Ns], fl[o_av:o_av + Ns]
         for g in range(Ns):
             tl = vd_int - tail[g]
-            fl[g] = -udot[g]
-            fl[o_s2 + g] = s2[g]
-            fl[o_aw + g] = tl * f[m.o_wp_s + g]
-            fl[o_av + g] = tl * f[m.o_vp_s + g]
+            fl_u[g] = -udot[g]
+            fl_s2[g] = s2[g]
+            fl_aw[g] = tl * wp_s[g]
+            fl_av[g] = tl * vp_s[g]
         s2b, c2b = s2, c2
         if not m.shared_angles:
-            _double_angles(2.0 * th_ctrl, pre_b, ctl_b, f[m.o_phi_b:m.o_phi_b + Nb],
-                           tw_b, m.has_torsion, s2b_buf, c2b_buf, Nb)
+            _pitch_angles(th_ctrl, pre_b, ctl_b, f[m.o_phi_b:m.o_phi_b + Nb],
+                          tw_b, m.has_torsion, s1b_buf, c1b_buf, s2b_buf, c2b_buf, Nb)
             s2b, c2b = s2b_buf, c2b_buf
+        kw_b, kv_b = f[m.o_kw:m.o_kw + Nb], f[m.o_kv:m.o_kv + Nb]
+        fl_p, fl_r, fl_m = fl[o_p:o_p + Nb], fl[o_r:o_r + Nb], fl[o_m:o_m + Nb]
         for g in range(Nb):
-            kw, kv = f[m.o_kw + g], f[m.o_kv + g]
+            kw, kv = kw_b[g], kv_b[g]
             p = kw * c2b[g] - kv * s2b[g]
             r = kv * c2b[g] + kw * s2b[g]
-            fl[o_p + g] = p
-            fl[o_r + g] = r
-            fl[o_m + g] = kv * p + kw * r
+            fl_p[g] = p
+            fl_r[g] = r
+            fl_m[g] = kv * p + kw * r
         # --- aerodynamics (docs/physics.md): section velocities, lift, drag, moment
         tab = w.tab[q]
         if nw > 0:
-            _harmonics_row(w_r, w_sine, nw, psi_q, tab)
+            _harmonics_row(w_r, w_sine, nw, psi_q, cpsi, spsi, tab)
             for g in range(Na):
                 lam[g] = lam_f
             for j in range(nw):
@@ -638,49 +689,50 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
         else:
             for g in range(Na):
                 lam[g] = lam_f + held
-        s2a, c2a = s2, c2
+        s1a, c1a, s2a, c2a = s1, c1, s2, c2
         if not m.shared_angles:
-            _double_angles(2.0 * th_ctrl, pre_a, ctl_a, f[m.o_phi_a:m.o_phi_a + Na], tw_a,
-                           m.has_torsion, s2a_buf, c2a_buf, Na)
-            s2a, c2a = s2a_buf, c2a_buf
+            _pitch_angles(th_ctrl, pre_a, ctl_a, f[m.o_phi_a:m.o_phi_a + Na], tw_a,
+                          m.has_torsion, s1a_buf, c1a_buf, s2a_buf, c2a_buf, Na)
+            s1a, c1a, s2a, c2a = s1a_buf, c1a_buf, s2a_buf, c2a_buf
         thd_ctrl = u[2] * cpsi - u[1] * spsi          # control pitch rate
         mu_c = mu * cpsi
-        for g in range(Na):
-            v_a, w_a = f[m.o_v_a + g], f[m.o_w_a + g]
-            vp_a, wp_a = f[m.o_vp_a + g], f[m.o_wp_a + g]
-            u_r = cb * (mu_c + v_a)                   # radial flow on the blade
-            if sb != 0.0:
-                u_r = u_r - sb * lam[g]
-            ut = (cb * xa[g] + mu * spsi) + f[m.o_vd_a + g] + vp_a * u_r
-            up = f[m.o_wd_a + g] + cb * lam[g] + wp_a * u_r
-            if sb != 0.0:
-                ut = ut - sb * w_a
-                up = up + sb * (v_a + mu_c)
-            th_a = ctl_a[g] * th_ctrl + pre_a[g] + f[m.o_phi_a + g]
-            thd = 0.0 * up
-            rfw = 1.0 + 0.0 * up
-            if m.pitch_rate:
-                # section pitch rate: control, elastic torsion, kinematic sin bp + cos bp w'
-                thd = ctl_a[g] * thd_ctrl + f[m.o_phid_a + g] + cb * wp_a
-                if sb != 0.0:
-                    thd = thd + sb
-                if m.rf_vanish:
-                    # reversed, the 3/4 chord is the elastic axis: no U_P shift there and no
-                    # pitch damping (rfw below); the noncirculatory lift stays
-                    rfw = airfoil.reverse_flow_weight(ut)
-                    up = up - hc_a[g] * (thd * rfw)
-                else:
-                    up = up - hc_a[g] * thd           # three-quarter-chord normal velocity
-            if not aero:
-                fl[o_f3 + g] = 0.0 * up
-                fl[o_f2 + g] = 0.0 * up
+        if not aero:
+            for g in range(Na):
+                fl[o_f3 + g] = zero
+                fl[o_f2 + g] = zero
                 if m.has_moment:
-                    fl[o_fm + g] = 0.0 * up
-                lw[g] = 0.0 * up
-                continue
+                    fl[o_fm + g] = zero
+                lw[g] = zero
+        # the point loop without branches on the rotor's options (a factor or a select
+        # instead: each would be a test per point): sb = 0 adds exact zeros, pitch-rate
+        # aerodynamics off multiplies the pitch rate by 0, rfw = 1 where the U_P shift and the
+        # pitch damping do not vanish in reverse flow
+        pr = 1.0 if m.pitch_rate else 0.0
+        vanish, rf, ltw = m.pitch_rate and m.rf_vanish, m.reverse_flow, m.load_to_wake * cb
+        # the fields at the aerodynamic points as 1-D views: an index g of range(Na) is never
+        # negative, so the loop has no wraparound test per access
+        v_pts, w_pts = f[m.o_v_a:m.o_v_a + Na], f[m.o_w_a:m.o_w_a + Na]
+        vp_pts, wp_pts = f[m.o_vp_a:m.o_vp_a + Na], f[m.o_wp_a:m.o_wp_a + Na]
+        vd_pts, wd_pts = f[m.o_vd_a:m.o_vd_a + Na], f[m.o_wd_a:m.o_wd_a + Na]
+        phi_pts, phid_pts = f[m.o_phi_a:m.o_phi_a + Na], f[m.o_phid_a:m.o_phid_a + Na]
+        f2_pts, f3_pts = fl[o_f2:o_f2 + Na], fl[o_f3:o_f3 + Na]
+        for g in range(Na if aero else 0):
+            v_a, w_a = v_pts[g], w_pts[g]
+            vp_a, wp_a = vp_pts[g], wp_pts[g]
+            lam_g = lam[g]
+            u_r = cb * (mu_c + v_a) - sb * lam_g      # radial flow on the blade
+            ut = (cb * xa[g] + mu * spsi) + vd_pts[g] + vp_a * u_r - sb * w_a
+            up = wd_pts[g] + cb * lam_g + wp_a * u_r + sb * (v_a + mu_c)
+            # section pitch rate: control, elastic torsion, kinematic sin bp + cos bp w'
+            thd = pr * (ctl_a[g] * thd_ctrl + phid_pts[g] + cb * wp_a + sb)
+            # reversed, the 3/4 chord is the elastic axis: no U_P shift there and no pitch
+            # damping (rf_vanish); the noncirculatory lift stays
+            rfw_ut = airfoil.reverse_flow_weight(ut)   # computed always: a select, not a branch
+            rfw = rfw_ut if vanish else 1.0 + 0.0 * ut
+            up = up - hc_a[g] * (thd * rfw)           # three-quarter-chord normal velocity
             ut2, up2 = ut * ut, up * up
             u2 = ut2 + up2
-            speed = np.sqrt(u2) if m.reverse_flow else ut
+            speed = _sqrt(u2) if rf else ut
             if section is None:
                 # the plain section (Model.plain_section), the study's:
                 # C_l U^2 = (a/2) sin(2 alpha) U^2, alpha = theta - atan2(U_P, U_T)
@@ -690,44 +742,53 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
                 f3 = ks * (cl * ut - m.cd * up)            # normal to the blade, up
                 moment = km_a[g] * u2
             else:
+                th_a = ctl_a[g] * th_ctrl + pre_a[g] + phi_pts[g]
                 f2, f3, moment = _section_loads(sk, tl_a, kcm_a, section, g, th_a, s2a[g],
                                                 c2a[g], ut, up, u2, speed, ka_a[g], km_a[g])
-            if m.pitch_rate:
-                # noncirculatory lift normal to the chord, pitch damping about the 1/4 chord
-                nc = ut * thd
-                lift_nc = knc_a[g] * nc
-                f2 = f2 - lift_nc * np.sin(th_a)
-                f3 = f3 + lift_nc * np.cos(th_a)
-                if m.rf_vanish:
-                    moment = moment - kpd_a[g] * (nc * rfw)
-                else:
-                    moment = moment - kpd_a[g] * nc
-            fl[o_f3 + g] = f3
-            fl[o_f2 + g] = f2
-            if m.has_moment:
-                fl[o_fm + g] = moment
-            lw[g] = (m.load_to_wake * cb) * f3 * wa[g]
-            if want_sections:
-                sec = sections[q]
-                sec[0, g], sec[1, g], sec[2, g], sec[3, g] = f2, f3, vp_a, wp_a
-                sec[4, g], sec[5, g], sec[6, g], sec[7, g] = v_a, w_a, lam[g], ut
-                sec[8, g], sec[9, g], sec[10, g] = up, th_a, f[m.o_phi_a + g]
+            # noncirculatory lift normal to the chord, pitch damping about the 1/4 chord
+            nc = ut * thd
+            lift_nc = knc_a[g] * nc
+            f2 = f2 - lift_nc * s1a[g]
+            f3 = f3 + lift_nc * c1a[g]
+            moment = moment - kpd_a[g] * (nc * rfw)
+            f3_pts[g] = f3
+            f2_pts[g] = f2
+            mom_buf[g] = moment
+            lw[g] = ltw * f3 * wa[g]
+            ut_buf[g] = ut
+            up_buf[g] = up
+        if m.has_moment and aero:
+            for g in range(Na):
+                fl[o_fm + g] = mom_buf[g]
+        if want_sections and aero:
+            sec = sections[q]
+            for g in range(Na):
+                sec[0, g], sec[1, g] = f2_pts[g], f3_pts[g]
+                sec[2, g], sec[3, g] = vp_pts[g], wp_pts[g]
+                sec[4, g], sec[5, g], sec[6, g] = v_pts[g], w_pts[g], lam[g]
+                sec[7, g], sec[8, g] = ut_buf[g], up_buf[g]
+                sec[9, g] = ctl_a[g] * th_ctrl + pre_a[g] + phi_pts[g]
+                sec[10, g] = phi_pts[g]
         # modal forces: linear part + nonlinear fields projected + pitch inertia + precone
-        nf = m.nfields
         for i in range(n):
-            # four partial sums (fields k = 0, 1, 2, 3 mod 4) in registers: one chain of
-            # nfields dependent multiply-adds would wait on each addition in turn
+            # over the nonzero column ranges of the mode's row only (a flap mode sees no lag
+            # fields, ...), in four partial sums (k = lo, lo + 1, lo + 2, lo + 3 mod 4 in each
+            # range) in registers: one chain of dependent multiply-adds would wait on each
+            # addition in turn
             a0, a1, a2, a3 = zero, zero, zero, zero
-            k = 0
-            while k + 4 <= nf:
-                a0 = _mac(a0, PT[i, k], fl[k])
-                a1 = _mac(a1, PT[i, k + 1], fl[k + 1])
-                a2 = _mac(a2, PT[i, k + 2], fl[k + 2])
-                a3 = _mac(a3, PT[i, k + 3], fl[k + 3])
-                k += 4
-            while k < nf:
-                a0 = _mac(a0, PT[i, k], fl[k])
-                k += 1
+            for r in range(pt_spans.shape[1]):
+                lo, hi = pt_spans[i, r, 0], pt_spans[i, r, 1]
+                prow, frow = PT[i, lo:hi], fl[lo:hi]      # 1-D views indexed from 0
+                k, kn = 0, hi - lo
+                while k + 4 <= kn:
+                    a0 = _mac(a0, prow[k], frow[k])
+                    a1 = _mac(a1, prow[k + 1], frow[k + 1])
+                    a2 = _mac(a2, prow[k + 2], frow[k + 2])
+                    a3 = _mac(a3, prow[k + 3], frow[k + 3])
+                    k += 4
+                while k < kn:
+                    a0 = _mac(a0, prow[k], frow[k])
+                    k += 1
             force = f[m.nS + i] + ((a0 + a1) + (a2 + a3)) + cyc * c_theta[i] + force0[i]
             qdd[i] = force * minv[i]
         if want_sections:
@@ -746,10 +807,9 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             for i in range(6):
                 t[i] = zero
             for g in range(Na):
-                g2, g3 = fl[o_f2 + g], fl[o_f3 + g]
-                g1 = -(f[m.o_vp_a + g] * g2 + f[m.o_wp_a + g] * g3)
-                _add_section_load(t, g1, g2, g3, xa[g], f[m.o_v_a + g], f[m.o_w_a + g],
-                                  wa[g])
+                g2, g3 = f2_pts[g], f3_pts[g]
+                g1 = -(vp_pts[g] * g2 + wp_pts[g] * g3)
+                _add_section_load(t, g1, g2, g3, xa[g], v_pts[g], w_pts[g], wa[g])
             for g in range(Ns):
                 acc_w = zero
                 acc_v = zero
@@ -757,12 +817,12 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
                     acc_w += qdd[i] * S_lin[i, m.o_w_s + g]
                     acc_v += qdd[i] * S_lin[i, m.o_v_s + g]
                 xg = xs[g]
-                v_s, w_s = f[m.o_v_s + g], f[m.o_w_s + g]
-                vd_s, wd_s = f[m.o_vd_s + g], f[m.o_wd_s + g]
-                a1 = -2.0 * vd_s * cb - xg * cb * cb + w_s * sb * cb
-                a2 = acc_v + 2.0 * (-udot[g]) * cb - 2.0 * wd_s * sb - v_s
-                a3 = acc_w + 2.0 * vd_s * sb - w_s * sb * sb + xg * sb * cb
-                _add_section_load(t, -a1, -a2, -a3, xg, v_s, w_s, wm_s[g])
+                v_g, w_g = f[m.o_v_s + g], f[m.o_w_s + g]
+                vd_g, wd_g = vd_s[g], f[m.o_wd_s + g]
+                a1 = -2.0 * vd_g * cb - xg * cb * cb + w_g * sb * cb
+                a2 = acc_v + 2.0 * (-udot[g]) * cb - 2.0 * wd_g * sb - v_g
+                a3 = acc_w + 2.0 * vd_g * sb - w_g * sb * sb + xg * sb * cb
+                _add_section_load(t, -a1, -a2, -a3, xg, v_g, w_g, wm_s[g])
             # blade frame -> shaft axes
             for s in range(2):
                 v1, v2, v3 = t[3 * s], t[3 * s + 1], t[3 * s + 2]
@@ -822,24 +882,30 @@ def _apply_block(Q, nbs, nw, n_cos, mbt, mwt, x, y, zero):
     of all i advance together instead of one long dependent chain per row). Q blades of nbs /
     Q states each, nw wake states (n_cos cosine states, then sine states)."""
     n2 = mbt.shape[0]
+    # through 1-D views indexed from 0 (an index of a range from 0 is never negative: no
+    # wraparound test per access, and the loops vectorize)
     for q in range(Q):
-        o = q * n2
+        xq, yq = x[q * n2:(q + 1) * n2], y[q * n2:(q + 1) * n2]
         for i in range(n2):
-            y[o + i] = zero
+            yq[i] = zero
         for j in range(n2):
-            a = x[o + j]
+            a = xq[j]
+            mrow = mbt[j]
             for i in range(n2):
-                y[o + i] = _mac(y[o + i], mbt[j, i], a)
+                yq[i] = _mac(yq[i], mrow[i], a)
     # the wake's operator is block diagonal, cosine states then sine states (Lc, Ls): the
     # zero blocks are skipped (Pitt-Peters, n_cos = 0: one block)
+    xw, yw = x[nbs:nbs + nw], y[nbs:nbs + nw]
     for i in range(nw):
-        y[nbs + i] = zero
+        yw[i] = zero
     for blk in range(2):
         lo, hi = (n_cos, nw) if blk else (0, n_cos)
-        for j in range(lo, hi):
-            a = x[nbs + j]
-            for i in range(lo, hi):
-                y[nbs + i] = _mac(y[nbs + i], mwt[j, i], a)
+        xb, yb = xw[lo:hi], yw[lo:hi]
+        for j in range(hi - lo):
+            a = xb[j]
+            mrow = mwt[lo + j, lo:hi]
+            for i in range(hi - lo):
+                yb[i] = _mac(yb[i], mrow[i], a)
 
 
 @_jit_flat
@@ -922,7 +988,9 @@ def run_batch(m, section, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wak
                             lsum[j, i] = np.nan
                     continue
                 awb, ewb = (aw[b], ew[b]) if wake_per_member else (aw[0], ew[0])
-                ys = cur[j] if st == 0 else y[j]
+                # the member's rows as 1-D views (indexed from 0: the loops vectorize)
+                cj, yj, exj, e2j, t1j = cur[j], y[j], ex[j], e2x[j], t1[j]
+                ys = cj if st == 0 else yj
                 k = ks[st, j]
                 # k = N(psi, ys) = rhs(psi, ys) - A ys: the part integrated explicitly (one
                 # call site of rotor_eval, so that it is compiled once per dtype)
@@ -936,28 +1004,29 @@ def run_batch(m, section, b0, b1, n_steps, h, psi0, x0, u, mu, held, aw, ew, wak
                         for i in range(6):
                             lsum[j, i] += w.hub[i]
                     # E (y + h/2 k1) = E y + h/2 E k1; k1 is needed from here on only as E k1
-                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, cur[j], ex[j], zero)
-                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, k, t1[j], zero)
+                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, cj, exj, zero)
+                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, k, t1j, zero)
                     for i in range(N):
-                        k[i] = t1[j, i]
-                        y[j, i] = ex[j, i] + 0.5 * h * t1[j, i]
+                        k[i] = t1j[i]
+                        yj[i] = exj[i] + 0.5 * h * t1j[i]
                 elif st == 1:
                     for i in range(N):
-                        y[j, i] = ex[j, i] + 0.5 * h * k[i]
+                        yj[i] = exj[i] + 0.5 * h * k[i]
                 elif st == 2:
-                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, ex[j], e2x[j], zero)
-                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, k, t1[j], zero)
+                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, exj, e2j, zero)
+                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, k, t1j, zero)
                     for i in range(N):
-                        y[j, i] = e2x[j, i] + h * t1[j, i]
+                        yj[i] = e2j[i] + h * t1j[i]
                 else:
                     k1, k2, k3 = ks[0, j], ks[1, j], ks[2, j]
                     for i in range(N):
-                        t1[j, i] = k1[i] + 2.0 * (k2[i] + k3[i])          # k1 holds E k1
-                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, t1[j], y[j], zero)
+                        t1j[i] = k1[i] + 2.0 * (k2[i] + k3[i])          # k1 holds E k1
+                    _apply_block(Q, nbs, nw, n_cos, m.E0T, ewb, t1j, yj, zero)
+                    oj = out[slot, b]
                     for i in range(N):
-                        cur[j, i] = e2x[j, i] + (h / 6.0) * (y[j, i] + k[i])
-                        out[slot, b, i] = cur[j, i]
-                    dead[j] = not _all_finite(cur[j])
+                        cj[i] = e2j[i] + (h / 6.0) * (yj[i] + k[i])
+                        oj[i] = cj[i]
+                    dead[j] = not _all_finite(cj)
     if want_loads:
         for j in range(nb):
             for i in range(6):
@@ -1023,22 +1092,23 @@ def model_of(sysm: Any) -> Model:
         run_s=f64(sysm.running_integral),
         pts_s=_rows(S_ROWS, {S_W: b.quad_s.w, S_X: b.quad_s.x, S_PRE: b.twist_s,
                              S_CTL: b.control_s, S_MASS: b.mass_s,
-                             S_WM: b.mass_s * b.quad_s.w, S_TW: np.sin(2.0 * b.twist_s),
-                             S_TW + 1: np.cos(2.0 * b.twist_s)}),
+                             S_WM: b.mass_s * b.quad_s.w, S_TW: np.sin(b.twist_s),
+                             S_TW + 1: np.cos(b.twist_s)}),
         pts_b=_rows(B_ROWS, {B_X: b.b_x, B_PRE: b.twist_b, B_CTL: b.control_b,
-                             B_TW: np.sin(2.0 * b.twist_b), B_TW + 1: np.cos(2.0 * b.twist_b)}),
+                             B_TW: np.sin(b.twist_b), B_TW + 1: np.cos(b.twist_b)}),
         pts_a=_rows(A_ROWS, {A_W: b.quad_a.w, A_X: b.quad_a.x, A_PRE: b.twist_a,
                              A_CTL: b.control_a, A_KA: sysm.k_aero * c,
                              A_KM: sysm.k_moment * c * c, A_HC: sysm.half_chord * c,
                              A_KNC: sysm.k_lift_nc * c * c,
                              A_KPD: sysm.k_pitch_damping * c * c * c,
-                             A_TW: np.sin(2.0 * b.twist_a), A_TW + 1: np.cos(2.0 * b.twist_a),
+                             A_TW: np.sin(b.twist_a), A_TW + 1: np.cos(b.twist_a),
                              A_TL: airfoil.tip_loss_arrays(rc, b.quad_a.x),
                              A_KCM: sysm.k_aero * rc.chord * c * c}),
         modal=_rows(3, {MODAL_CTHETA: sysm.c_theta, MODAL_MINV: sysm.minv,
                         MODAL_FORCE0: np.broadcast_to(sysm.force0, (sysm.n_modes,))}),
         blade_psi=f64(sysm.blade_psi), wake_v=f64(wake_v), **arr, inv=tables, A0T=a0, E0T=e0,
-        spans=_row_spans(sysm.state_matrix),
+        spans=_row_spans(sysm.state_matrix, np.uint64),
+        pt_spans=_row_spans(sysm.field_projection.T),
         airfoil_kind=airfoil.AIRFOIL_KINDS["linear" if sysm.section is None else "table"],
         plain_section=plain,
         tip_loss_kind=airfoil.TIP_LOSS_KINDS[rc.tip_loss],
@@ -1059,9 +1129,11 @@ def _rows(k: int, rows: dict) -> np.ndarray:
     return out
 
 
-def _row_spans(mat: np.ndarray) -> np.ndarray:
+def _row_spans(mat: np.ndarray, dtype: type = np.int64) -> np.ndarray:
     """Column ranges [lo, hi) holding the nonzeros of each row, (rows, K, 2) padded with empty
-    ranges: the sparsity of the state matrix (an identity, not an approximation)."""
+    ranges: the sparsity of the state matrix (an identity, not an approximation). With
+    ``dtype`` np.uint64 an index in such a range cannot be negative, so the compiled loop over
+    it has no wraparound test per element, and vectorizes."""
     rows = []
     for row in mat:
         nz = np.flatnonzero(row != 0.0)
@@ -1073,7 +1145,7 @@ def _row_spans(mat: np.ndarray) -> np.ndarray:
         hi = np.concatenate([nz[breaks] + 1, [nz[-1] + 1]])
         rows.append(list(zip(lo, hi)))
     k = max(1, max(len(r) for r in rows))
-    out = np.zeros((len(rows), k, 2), dtype=np.int64)
+    out = np.zeros((len(rows), k, 2), dtype=dtype)
     for i, r in enumerate(rows):
         if r:
             out[i, :len(r)] = r

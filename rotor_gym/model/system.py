@@ -25,6 +25,7 @@ gamma = 3 rho a c R / m turns the aerodynamic force into (gamma / 6a) U^2 C. Tim
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -510,11 +511,17 @@ def _batch_inputs(sysm: RotorSystem, psi, x, u):
     # writable C-ordered arrays (numba compiles one version per array type: a read-only
     # broadcast view would be a second one)
     x = np.require(x, dtype=dt, requirements="CW")
-    u = np.array(np.broadcast_to(u, (bsz, 4)), dtype=dt, order="C")
-    held = np.array(np.broadcast_to(held, (bsz,)), dtype=dt, order="C")
-    psi = np.array(np.broadcast_to(np.asarray(psi, dtype=float), (bsz,)), order="C")
-    mu = np.array(np.broadcast_to(np.asarray(sysm.advance_ratio, float), (bsz,)), order="C")
-    return psi, x, u, mu, held
+    return (_filled((bsz,), float, np.asarray(psi, dtype=float)), x, _filled((bsz, 4), dt, u),
+            _filled((bsz,), float, np.asarray(sysm.advance_ratio, float)),
+            _filled((bsz,), dt, held))
+
+
+def _filled(shape: tuple, dtype, value) -> np.ndarray:
+    """A new C-ordered array of ``shape`` holding ``value`` broadcast to it (a shape that does
+    not broadcast is numpy's ValueError)."""
+    out = np.empty(shape, dtype)
+    out[...] = value
+    return out
 
 
 _NO_FACTOR = np.zeros((1, 1, 1))
@@ -581,7 +588,7 @@ def wake_forcing(sysm: RotorSystem, psi_b: np.ndarray, load: np.ndarray) -> np.n
     tau = np.zeros_like(tab)
     for q, p in enumerate(np.asarray(psi_b, dtype=float)):
         equations._harmonics_row(m.wake_v[equations.W_R], m.wake_v[equations.W_SINE], m.nw,
-                                 float(p), tab)
+                                 float(p), math.cos(p), math.sin(p), tab)
         equations.add_wake_forcing(m.w_G, m.nw, tab, load[q] * sysm.blade.quad_a.w, tau, out)
     return out[:sysm.wake.n_states]
 
