@@ -1,6 +1,8 @@
 """Where the first run's compile goes: numba's own timers of the compiled physics after
-``gym.make("RotorFLT-v0")``, a reset and one step in a fresh interpreter with an empty numba
-cache (issue 23, the first run; docs/numerics.md quotes the result).
+``gym.make("RotorFLT-v0")``, a reset and one step (the float64 path), then a trim of the
+default rotor (the complex128 path of its complex-step Jacobian), in a fresh interpreter with
+an empty numba cache (issue 23, the first run; docs/numerics.md quotes the result). Also the
+CPU seconds and the number of ``run_batch`` signatures after the env's step alone.
 
 For each function of ``rotor_gym.model.equations`` compiled by that call and each signature
 (float64 / complex128): ``compiler_lock`` (seconds holding numba's compiler lock, the callees
@@ -31,7 +33,11 @@ import rotor_gym
 from rotor_gym.model import equations as eq
 env = gym.make("RotorFLT-v0"); env.reset(seed=0)
 env.step(np.zeros(env.action_space.shape, np.float32))
-out = {"cpu_s": time.process_time() - t0, "functions": {}}
+env_cpu = time.process_time() - t0
+env_sigs = len(eq.run_batch.signatures)
+rotor_gym.trim(rotor_gym.load_config())          # the complex path: the Newton Jacobian
+out = {"cpu_s": time.process_time() - t0, "env_cpu_s": env_cpu,
+       "env_run_batch_signatures": env_sigs, "functions": {}}
 for name in %r:
     f = getattr(eq, name)
     for sig in f.signatures:

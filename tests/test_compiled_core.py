@@ -192,9 +192,10 @@ def test_rotor_tables_do_not_depend_on_blas_threads():
 @pytest.mark.slow
 def test_a_first_run_compiles_only_what_it_needs(tmp_path):
     """A fresh process with an empty numba cache that builds the default rotor and steps it:
-    one driver and one rotor_eval per dtype it met (float64 for the states, complex128 for
-    the structural operator's complex step), no literal specializations of the flags, and
-    nothing of the section tables that the plain linear section does not use (issue 23)."""
+    one driver and one rotor_eval, for float64 only (the structural operator and the wake's
+    step floor are differenced in real arithmetic at build: the complex path compiles at the
+    first trim or Floquet analysis), no literal specializations of the flags, and nothing of
+    the section tables that the plain linear section does not use (issue 23)."""
     import os
     import subprocess
     import sys
@@ -212,4 +213,4 @@ def test_a_first_run_compiles_only_what_it_needs(tmp_path):
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]
-    assert res.stdout.split() == ["2", "2", "0"]
+    assert res.stdout.split() == ["1", "1", "0"]

@@ -136,3 +136,41 @@ def test_rigid_flap_hover_eigenvalues(pitch_rate):
     expected = -gamma / 16 + 1j * np.sqrt(1 - k - (gamma / 16) ** 2)
     ev = ev[np.argmax(ev.imag)]
     assert abs(ev - expected) < 1e-14                 # observed 3e-16
+
+
+@pytest.mark.parametrize("overrides", [
+    {"wake.model": "pitt-peters", "blade.torsion_modes": 0},
+    {},
+    {"blade.torsion_modes": 2, "rotor.precone": 0.05, "rotor.twist": -0.15},
+])
+def test_structural_operator_by_differences_equals_the_complex_step(overrides):
+    """Two methods that must agree: the structural operator A0 the integrating factor uses,
+    Richardson-extrapolated central differences in real arithmetic, against the complex-step
+    derivative through the same compiled code (exact to round-off)."""
+    from rotor_gym import load_config
+    from rotor_gym.model.system import _structural_jacobian
+
+    sysm = build_rotor(load_config(overrides=overrides))
+    exact = _structural_jacobian(sysm, complex_step=True)
+    np.testing.assert_allclose(structural_operator(sysm), exact, rtol=0,
+                               atol=1e-11 * np.abs(exact).max())
+
+
+def test_wake_step_floor_by_differences_equals_the_complex_step():
+    """The wake's step floor (largest |eigenvalue| of its frozen feedback) from the real
+    differenced Jacobian equals that of the complex-step one, computed here."""
+    from rotor_gym import load_config
+    from rotor_gym.model.system import rhs, wake_step_floor
+
+    sysm = build_rotor(load_config(overrides={"wake.model": "peters-he", "wake.harmonics": 9}))
+    nb, nw, h = sysm.n_blade_states, sysm.wake.n_states, 1e-30
+    x0 = sysm.zero_state(1)[0]
+    x0[nb:] = sysm.wake.guess(float(np.ravel(sysm.uniform_inflow)[0]))
+    xs = np.tile(x0.astype(complex), (nw, 1))
+    xs[np.arange(nw), nb + np.arange(nw)] += 1j * h
+    us = np.tile(sysm.controls, (nw, 1))
+    rho = 0.0
+    for psi in 2.0 * np.pi / sysm.n_blades * np.arange(4) / 4.0:
+        jw = (rhs(psi, xs, us, sysm)[:, nb:].imag / h).T
+        rho = max(rho, float(np.abs(np.linalg.eigvals(jw - sysm.ifactor.a_wake)).max()))
+    assert wake_step_floor(sysm) == int(np.ceil(2.0 * np.pi * rho / 2.0))

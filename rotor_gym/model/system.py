@@ -405,15 +405,15 @@ def wake_step_floor(sysm: RotorSystem) -> int:
     f = sysm.ifactor
     if nw == 0 or f is None or f.a_wake.ndim != 2:
         return 0
-    nb, h = sysm.n_blade_states, 1e-30
+    nb = sysm.n_blade_states
     x0 = sysm.zero_state(1)[0]
     x0[nb:] = sysm.wake.guess(float(np.ravel(sysm.uniform_inflow)[0]))
-    xs = np.tile(x0.astype(complex), (nw, 1))
-    xs[np.arange(nw), nb + np.arange(nw)] += 1j * h
-    us = np.tile(sysm.controls, (nw, 1))
+    us = np.tile(sysm.controls, (4 * nw, 1))
     rho = 0.0
     for psi in 2.0 * np.pi / sysm.n_blades * np.arange(4) / 4.0:
-        jw = (rhs(psi, xs, us, sysm)[:, nb:].imag / h).T          # d(rhs_wake)/dz
+        # d(rhs_wake)/dz in real arithmetic (a step floor needs a few digits of rho)
+        jw = _difference_jacobian(lambda x, p=psi: rhs(p, x, us, sysm)[:, nb:], x0,
+                                  nb + np.arange(nw), _JACOBIAN_STEP)
         rho = max(rho, float(np.abs(np.linalg.eigvals(jw - f.a_wake)).max()))
     return int(np.ceil(2.0 * np.pi * rho / _WAKE_STEP_LIMIT))
 
@@ -480,16 +480,47 @@ def structural_operator(sysm: RotorSystem) -> np.ndarray:
     return _structural_jacobian(sysm)
 
 
-def _structural_jacobian(sysm: RotorSystem) -> np.ndarray:
-    """Complex-step Jacobian of one blade's structural dynamics about the zero state
-    (aerodynamics off, zero pitch), through the same compiled right-hand side."""
+# central differences of the structural Jacobian: steps h and h/2 of each state, Richardson's
+# extrapolation of the two (error O(h^4) from the pitch angle's sine and cosine, the only
+# terms beyond linear along one state; rounding about 1e-16 |f(0)| / h)
+_JACOBIAN_STEP = 1e-3
+
+
+def _structural_jacobian(sysm: RotorSystem, complex_step: bool = False) -> np.ndarray:
+    """Jacobian (2n x 2n) of one blade's structural dynamics about the zero state
+    (aerodynamics off, zero pitch), through the same compiled right-hand side.
+
+    In real arithmetic by default: Richardson-extrapolated central differences, steps
+    h = ``_JACOBIAN_STEP`` and h/2 per state, one batch of 8n evaluations (exact to about
+    1e-12 relative; a rotor's first build then compiles the float64 path only, not the
+    complex one). With ``complex_step`` the complex-step derivative (exact to round-off; the
+    tests check the two agree)."""
     n2 = 2 * sysm.n_modes
-    h = 1e-30
     sysm = dataclasses.replace(sysm, advance_ratio=0.0, uniform_inflow=0.0)
-    x = np.zeros((n2, sysm.n_states), dtype=complex)
-    x[np.arange(n2), np.arange(n2)] = 1j * h
-    dx = _evaluate(sysm, 0.0, x, np.zeros((n2, 4), complex), want_dx=True, aero=False)[0]
-    return (dx[:, :n2].imag / h).T
+    if complex_step:
+        h = 1e-30
+        x = np.zeros((n2, sysm.n_states), dtype=complex)
+        x[np.arange(n2), np.arange(n2)] = 1j * h
+        dx = _evaluate(sysm, 0.0, x, np.zeros((n2, 4), complex), want_dx=True, aero=False)[0]
+        return (dx[:, :n2].imag / h).T
+    zeros = np.zeros((4 * n2, 4))
+    return _difference_jacobian(
+        lambda x: _evaluate(sysm, 0.0, x, zeros, want_dx=True, aero=False)[0][:, :n2],
+        np.zeros(sysm.n_states), np.arange(n2), _JACOBIAN_STEP)
+
+
+def _difference_jacobian(fun, x0: np.ndarray, idx: np.ndarray, h: float) -> np.ndarray:
+    """d fun / d x[idx] at x0 (n_out, len(idx)) by Richardson-extrapolated central differences
+    (steps h and h/2; error O(h^4)): ``fun`` maps states (4 len(idx), n) to (4 len(idx),
+    n_out), one batch of real evaluations."""
+    k = len(idx)
+    steps = np.array([h, -h, 0.5 * h, -0.5 * h])
+    x = np.tile(np.asarray(x0, dtype=float), (4 * k, 1))
+    x[np.arange(4 * k), np.repeat(idx, 4)] += np.tile(steps, k)
+    d = np.asarray(fun(x)).reshape(k, 4, -1)
+    wide = (d[:, 0] - d[:, 1]) / (2.0 * h)                  # O(h^2)
+    narrow = (d[:, 2] - d[:, 3]) / h
+    return ((4.0 * narrow - wide) / 3.0).T
 
 
 def _model(sysm: RotorSystem):
