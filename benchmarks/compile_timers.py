@@ -50,7 +50,9 @@ print(json.dumps(out))
 
 def measure() -> dict:
     with tempfile.TemporaryDirectory(prefix="compile-timers-") as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        # one thread: a compile started from a worker thread of the batch split is not in
+        # numba's timers of the signature
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, ROTOR_GYM_THREADS="1")
         proc = subprocess.run([sys.executable, "-c", _CHILD % (FUNCTIONS,)], env=env,
                               cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:

@@ -76,17 +76,20 @@ def test_the_vector_env_target_is_quoted_from_the_stored_run():
 
 
 def test_the_landing_sentence_is_the_stored_run():
-    """docs/numerics.md, This landing against the previous one: the range of the env's and
-    the study point's speed-ups and the trim + Floquet M = 9 ratio are ab_landing.json's."""
+    """docs/numerics.md, This landing against the previous one: the ranges of the env's, the
+    study point's and trim + Floquet's speed-ups are ab_landing.json's, and every measure was
+    faster in every round."""
     result = json.loads((RESULTS / "ab_landing.json").read_text())
     last = result["meta"]["revisions"][-1]["label"]
     rows = {r["measure"]: r for r in result["rows"] if r["revision"] == last}
     env = [r["ratio"] for m, r in rows.items() if not m.startswith("trim")]
+    trim = [r["ratio"] for m, r in rows.items() if m.startswith("trim")]
     text = " ".join(NUMERICS.split())
-    assert f"{min(env):.2f}-{max(env):.2f}x faster in the medians" in text
-    m9 = rows["trim+floquet M=9"]
-    assert m9["ratio_max"] <= 1.0 and f"({m9['ratio']:.2f}x, rounds " \
-        f"{m9['ratio_min']:.2f}..{m9['ratio_max']:.2f})" in text
+    assert f"are {min(env):.2f}-{max(env):.2f}x faster in the medians" in text
+    assert f"trim + Floquet {min(trim):.2f}-{max(trim):.2f}x" in text
+    worst = min(rows.values(), key=lambda r: r["ratio_min"])
+    assert (f"the slowest single round, {worst['ratio_min']:.2f}x, is one of "
+            f"{worst['measure']}") in text
 
 
 def test_the_targets_paragraph_is_the_stored_run():
@@ -105,7 +108,8 @@ def test_the_targets_paragraph_is_the_stored_run():
 
     def rng(measures, base):
         vals = [ratio(m, base) for m in measures]
-        return f"{min(vals):.2f}-{max(vals):.2f}x"
+        lo, hi = f"{min(vals):.2f}", f"{max(vals):.2f}"
+        return f"{lo}x" if lo == hi else f"{lo}-{hi}x"
 
     text = " ".join(NUMERICS.split())
     light = ("single light zero", "single light random")
@@ -158,6 +162,17 @@ def test_the_first_run_and_peak_sentences_are_the_stored_runs():
 
     assert (f"fell from {span(old)} s to {span(new)} s "
             f"({min(ratios):.1f}-{max(ratios):.1f}x;") in text
+    demo, env, trim = new
+    assert env <= 20.0 < min(demo, trim)
+    assert (f"{env:.0f} s for the env's first step, within issue 23's target of at most 20 s, "
+            f"and {demo:.0f} s for `rotor-gym demo` and {trim:.0f} s for `rotor-gym trim`, "
+            "beyond it") in text
+    timers = json.loads((RESULTS / "compile_timers.json").read_text())
+    assert timers["env_run_batch_signatures"] == 1
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert 20.0 <= demo <= 45.0 and (
+        "the first run compiles for about half a minute of CPU (the env's first step alone "
+        f"about {env:.0f} s)") in readme
     rhs = json.loads((RESULTS / "rhs.json").read_text())["rows"]
     batch = [r["fraction of one core's peak"] for r in rhs if r["path"] == "batch 64"]
     assert (f"reaches {100 * min(batch):.0f}-{100 * max(batch):.0f} % of one core's peak "
@@ -173,3 +188,49 @@ def test_the_context_figures_are_the_stored_run():
     assert f"load average {meta['load_average_at_end']:.1f} at its end" in text
     assert (f"ran at {pend['median']:.0f} steps/s, from {pend['min']:.0f} to "
             f"{pend['max']:.0f}: context only") in text
+
+
+def test_the_bounds_paragraph_is_the_stored_flop_counts():
+    """docs/numerics.md, What bounds each path: the fractions of peak, the wake's share of the
+    flops, the flops a cycle and the growth exponent are rhs.json's."""
+    import re
+
+    result = json.loads((RESULTS / "rhs.json").read_text())
+    rows = result["rows"]
+    text = " ".join(NUMERICS.split())
+
+    def pct(v):
+        return f"{100 * v:.0f}"
+
+    def span(vals):
+        lo, hi = pct(min(vals)), pct(max(vals))
+        return lo if lo == hi else f"{lo}-{hi}"
+
+    small = [r["fraction of one core's peak"] for r in rows
+             if r["rotor"] in ("uniform", "pitt-peters") or
+             (r["rotor"].startswith("light") and r["path"] != "complex-step")]
+    assert f"(uniform, Pitt-Peters, the light rotor: {span(small)} %)" in text
+    cs = [r["fraction of one core's peak"] for r in rows if r["path"] == "complex-step"]
+    assert f"complex-step directions ({span(cs)} %)" in text
+    wake = {r["rotor"]: r["wake share"] for r in rows if r["path"] == "single"}
+    assert (f"{pct(wake['peters-he M=9 S=3'])} % at M = 9, {pct(wake['peters-he M=15 S=3'])} % "
+            "at M = 15") in text
+    light = next(r for r in rows if r["rotor"].startswith("light") and r["path"] == "single")
+    flops = _load("flops")
+    assert f"About {light['GFLOP/s'] / flops.CLOCK_GHZ:.1f} flops a cycle" in text
+    exponent = re.search(r"n_states\^([\d.]+)", result["meta"]["note"])[1]
+    assert f"grows as n_states^{exponent} over Peters-He" in text
+
+
+def test_complex_step_directions_beat_real_rotors_where_the_docs_say():
+    """docs/numerics.md, The compiled physics: per member, the complex-step path runs more
+    revolutions per second than the single real path at Peters-He M = 9 and 15, fewer on the
+    light rotor (rhs.json)."""
+    rows = json.loads((RESULTS / "rhs.json").read_text())["rows"]
+    rate = {(r["rotor"], r["path"]): r["member rev/s"] for r in rows}
+    for rotor in ("baseline peters-he M=9 S=3", "peters-he M=15 S=3"):
+        assert rate[rotor, "complex-step"] > rate[rotor, "single"]
+    light = "light 2-2-0 pitt-peters"
+    assert rate[light, "complex-step"] < rate[light, "single"]
+    assert "at M = 9 and 15 a complex-step direction runs more revolutions per second" in \
+        " ".join(NUMERICS.split())
