@@ -214,3 +214,15 @@ def test_a_first_run_compiles_only_what_it_needs(tmp_path):
                          env=env, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.split() == ["1", "1", "0"]
+
+
+def test_evaluation_divides_without_a_zero_test():
+    """Configuration guard (docs/numerics.md, Speed): the evaluation functions are compiled
+    with numba's error_model "numpy", so a division by zero gives IEEE inf or NaN (the
+    non-finite rotor then dies: test_non_finite_member_is_nan_and_others_unaffected) instead
+    of a test and an exception per division, which kept the point loops scalar."""
+    from rotor_gym.model import equations
+
+    for fn in (equations.rotor_eval, equations._harmonics_row, equations._apply_block,
+               equations._pitch_angles, equations._inverse_influence_generic):
+        assert fn.targetoptions.get("error_model") == "numpy", fn.__name__
