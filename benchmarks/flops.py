@@ -32,9 +32,11 @@ PEAK_GFLOPS_PER_CORE = CLOCK_GHZ * FLOPS_PER_CYCLE
 # the pitch angles' below); sqrt of U^2
 AERO_POINT = 35
 AERO_POINT_PITCH_RATE = 10
-# the pitch angles at a structural point (equations._pitch_angles): sin and cos of the pitch
-# by angle addition (6), of its double (4)
+# the pitch angles at a structural point (equations._pitch_angles): without torsion sin and
+# cos of the pitch by angle addition (6), with torsion the pitch (3) and a sine and a cosine
+# (2 library calls); then the double angle (4)
 ANGLES_POINT = 10
+ANGLES_POINT_TORSION = 9
 AERO_POINT_REVERSE_FLOW = 1
 
 
@@ -57,7 +59,7 @@ def per_rhs(sysm: Any, complex_step: bool = False, batch: int = 1) -> dict[str, 
              + 5 * m.Ns * cc                          # integrand, vd_int
              + 2 * _spans_nnz(m.pt_spans) * c         # projection (nonzero ranges)
              + (6 * m.Ns + 8 * m.Nb) * cc             # fields (tension, bending products)
-             + ANGLES_POINT * m.Ns * cc)              # pitch angles
+             + (ANGLES_POINT_TORSION if m.has_torsion else ANGLES_POINT) * m.Ns * cc)
     aero = m.Na * (AERO_POINT + AERO_POINT_PITCH_RATE * m.pitch_rate
                    + AERO_POINT_REVERSE_FLOW * m.reverse_flow) * cc
     wake = 0.0

@@ -226,3 +226,27 @@ def test_evaluation_divides_without_a_zero_test():
     for fn in (equations.rotor_eval, equations._harmonics_row, equations._apply_block,
                equations._pitch_angles, equations._inverse_influence_generic):
         assert fn.targetoptions.get("error_model") == "numpy", fn.__name__
+
+
+def test_a_section_at_rest_is_refused_by_rhs_and_hub_loads():
+    """A finite state where a section has zero relative velocity (U_T = U_P = 0: blade 1 at
+    psi = 3 pi / 2 with mu equal to an aerodynamic point's radius, no inflow, no deflection)
+    gives 0/0 in the compiled section loads: rhs and hub_loads refuse it in one line naming
+    the member, instead of returning NaN; the other members of the batch do not matter."""
+    from rotor_gym import load_config
+    from rotor_gym.model.system import build_rotor as build
+
+    sysm = build(load_config(overrides={"wake.model": "uniform"}))
+    mu = float(sysm.blade.quad_a.x[3])
+    sysm = sysm.with_flight(advance_ratio=mu, uniform_inflow=0.0)
+    x = sysm.zero_state(2)
+    psi = np.array([0.0, 1.5 * np.pi])
+    for fn in (rhs, hub_loads):
+        with pytest.raises(ValueError, match=r"member 1\): a section with zero relative "
+                                             r"velocity") as err:
+            fn(psi, x, np.zeros(4), sysm)
+        assert "\n" not in str(err.value)
+    assert np.all(np.isfinite(rhs(0.0, x, np.zeros(4), sysm)))
+    # the integrators do not refuse: the rotor at the point dies, the other one does not
+    y = propagate(sysm, x, np.zeros(4), psi, 1, method="rk4")
+    assert np.all(np.isfinite(y[0])) and not np.all(np.isfinite(y[1]))

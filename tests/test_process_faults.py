@@ -107,7 +107,8 @@ FIVE = small_spec("signals", "VALUES")
 
 @pytest.mark.parametrize("signum, whom", [(signal.SIGINT, "group"), (signal.SIGTERM, "parent")])
 def test_signal_ends_a_sweep_with_what_is_done_stored(tmp_path, signum, whom):
-    values = ", ".join(f"{0.005 * i:.3f}" for i in range(80))
+    # enough points that the signal lands while the sweep runs, however fast a point is
+    values = ", ".join(f"{0.001 * i:.3f}" for i in range(400))
     spec = tmp_path / "sig.toml"
     spec.write_text(FIVE.replace("VALUES", values))
     out = tmp_path / "out"
@@ -143,7 +144,7 @@ def test_signal_ends_a_sweep_with_what_is_done_stored(tmp_path, signum, whom):
     assert "Traceback" not in stderr, stderr[-1500:]
     assert json.loads(stdout)["error"]["kind"] == "interrupted"
     lines = store.read_bytes().split(b"\n")
-    assert lines[-1] == b"" and 2 <= len(lines) - 1 < 80        # whole lines, not all points
+    assert lines[-1] == b"" and 2 <= len(lines) - 1 < 400       # whole lines, not all points
     records = [json.loads(line) for line in lines[:-1]]
     assert len({r["key"] for r in records}) == len(records)
     with open(out / "sig.csv", newline="") as fh:              # the CSV of what is done

@@ -153,16 +153,24 @@ def test_structural_operator_by_differences_equals_the_complex_step(overrides):
     sysm = build_rotor(load_config(overrides=overrides))
     exact = _structural_jacobian(sysm, complex_step=True)
     np.testing.assert_allclose(structural_operator(sysm), exact, rtol=0,
-                               atol=1e-11 * np.abs(exact).max())
+                               atol=1e-13 * np.abs(exact).max())
 
 
-def test_wake_step_floor_by_differences_equals_the_complex_step():
+@pytest.mark.parametrize("overrides", [
+    {"wake.harmonics": 9},
+    # loads far from linear in the inflow: Prandtl tip loss on a twisted blade, high mu
+    {"wake.harmonics": 12, "flight.advance_ratio": 0.4, "rotor.twist": -0.5,
+     "rotor.tip_loss": "prandtl"},
+    {"wake.harmonics": 4, "rotor.twist": -0.5, "rotor.tip_loss": "prandtl",
+     "rotor.root_cutout": 0.2},
+])
+def test_wake_step_floor_by_differences_equals_the_complex_step(overrides):
     """The wake's step floor (largest |eigenvalue| of its frozen feedback) from the real
     differenced Jacobian equals that of the complex-step one, computed here."""
     from rotor_gym import load_config
     from rotor_gym.model.system import rhs, wake_step_floor
 
-    sysm = build_rotor(load_config(overrides={"wake.model": "peters-he", "wake.harmonics": 9}))
+    sysm = build_rotor(load_config(overrides={"wake.model": "peters-he", **overrides}))
     nb, nw, h = sysm.n_blade_states, sysm.wake.n_states, 1e-30
     x0 = sysm.zero_state(1)[0]
     x0[nb:] = sysm.wake.guess(float(np.ravel(sysm.uniform_inflow)[0]))
@@ -174,3 +182,4 @@ def test_wake_step_floor_by_differences_equals_the_complex_step():
         jw = (rhs(psi, xs, us, sysm)[:, nb:].imag / h).T
         rho = max(rho, float(np.abs(np.linalg.eigvals(jw - sysm.ifactor.a_wake)).max()))
     assert wake_step_floor(sysm) == int(np.ceil(2.0 * np.pi * rho / 2.0))
+    assert wake_step_floor(sysm) * 2.0 >= 2.0 * np.pi * rho     # |lambda| h <= 2 kept

@@ -482,11 +482,15 @@ def tip_loss_factor(kind, tl_a, g, up, u2):
 def reverse_flow_weight(ut):
     """1 where U_T >= REVERSE_FLOW_BAND, 0 where U_T <= -REVERSE_FLOW_BAND, a C1 cubic step
     between: the share of the three-quarter-chord U_P shift and of the pitch damping where
-    they vanish in reverse flow (the noncirculatory lift is kept whole). Compiled, a real U_T
-    is clamped without a branch (the point loop of the rotor evaluation vectorizes with it);
-    a complex one keeps its derivative (0 outside the band)."""
+    they vanish in reverse flow (the noncirculatory lift is kept whole). Real or complex U_T
+    (complex: by its real part, derivative 0 outside the band). Compiled, a real U_T is
+    clamped without a branch, so that the point loop of the rotor evaluation has none."""
     d = REVERSE_FLOW_BAND
-    s = min(max((ut + d) / (2.0 * d), 0.0), 1.0)
+    if ut.real >= d:
+        return 1.0 + 0.0 * ut
+    if ut.real <= -d:
+        return 0.0 * ut
+    s = (ut + d) / (2.0 * d)
     return s * s * (3.0 - 2.0 * s)
 
 

@@ -411,9 +411,10 @@ def wake_step_floor(sysm: RotorSystem) -> int:
     us = np.tile(sysm.controls, (4 * nw, 1))
     rho = 0.0
     for psi in 2.0 * np.pi / sysm.n_blades * np.arange(4) / 4.0:
-        # d(rhs_wake)/dz in real arithmetic (a step floor needs a few digits of rho)
+        # d(rhs_wake)/dz in real arithmetic, steps small against the wake states (~1e-3):
+        # the loads can be far from linear in the inflow (tip loss, stall)
         jw = _difference_jacobian(lambda x, p=psi: rhs(p, x, us, sysm)[:, nb:], x0,
-                                  nb + np.arange(nw), _JACOBIAN_STEP)
+                                  nb + np.arange(nw), _WAKE_JACOBIAN_STEP)
         rho = max(rho, float(np.abs(np.linalg.eigvals(jw - f.a_wake)).max()))
     return int(np.ceil(2.0 * np.pi * rho / _WAKE_STEP_LIMIT))
 
@@ -484,6 +485,9 @@ def structural_operator(sysm: RotorSystem) -> np.ndarray:
 # extrapolation of the two (error O(h^4) from the pitch angle's sine and cosine, the only
 # terms beyond linear along one state; rounding about 1e-16 |f(0)| / h)
 _JACOBIAN_STEP = 1e-3
+# the wake rows' (wake_step_floor): their states are about 1e-3, and the loads can be strongly
+# nonlinear in the inflow; 1e-6 agrees with the complex step to about 1e-11 (tested)
+_WAKE_JACOBIAN_STEP = 1e-6
 
 
 def _structural_jacobian(sysm: RotorSystem, complex_step: bool = False) -> np.ndarray:
@@ -491,10 +495,10 @@ def _structural_jacobian(sysm: RotorSystem, complex_step: bool = False) -> np.nd
     (aerodynamics off, zero pitch), through the same compiled right-hand side.
 
     In real arithmetic by default: Richardson-extrapolated central differences, steps
-    h = ``_JACOBIAN_STEP`` and h/2 per state, one batch of 8n evaluations (exact to about
-    1e-12 relative; a rotor's first build then compiles the float64 path only, not the
-    complex one). With ``complex_step`` the complex-step derivative (exact to round-off; the
-    tests check the two agree)."""
+    h = ``_JACOBIAN_STEP`` and h/2 per state, one batch of 8n evaluations (within 1e-13 of
+    the largest entry of the complex-step one, tested; a rotor's first build then compiles
+    the float64 path only, not the complex one). With ``complex_step`` the complex-step
+    derivative (exact to round-off)."""
     n2 = 2 * sysm.n_modes
     sysm = dataclasses.replace(sysm, advance_ratio=0.0, uniform_inflow=0.0)
     if complex_step:
@@ -603,8 +607,33 @@ def rhs(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem, aero: bool = True
     Returns
     -------
     dx/dpsi, shape (B, n_states), float64 or complex128.
+
+    Raises
+    ------
+    ValueError
+        A finite state and controls gave a non-finite derivative: a section with zero
+        relative velocity (U_T = U_P = 0, where the lift has no direction) or an overflow.
+        (The integrators do not refuse: there a non-finite rotor dies, see
+        :mod:`rotor_gym.numerics.integrators`.)
     """
-    return _evaluate(sysm, psi, x, u, want_dx=True, aero=aero)[0]
+    return _refuse_non_finite(_evaluate(sysm, psi, x, u, want_dx=True, aero=aero)[0], x, u,
+                              "rhs: the state derivative")
+
+
+def _refuse_non_finite(out: np.ndarray, x, u, what: str) -> np.ndarray:
+    """``out`` (B, k), unless a member with a finite state and finite controls has a
+    non-finite entry: then one line naming the member (ValueError)."""
+    bad = ~np.all(np.isfinite(out), axis=1)
+    if bad.any():
+        xb = np.asarray(x).reshape(out.shape[0], -1)
+        ub = np.broadcast_to(np.asarray(u), (out.shape[0], 4))
+        bad &= np.all(np.isfinite(xb), axis=1) & np.all(np.isfinite(ub), axis=1)
+        if bad.any():
+            raise ValueError(f"{what} is not finite at a finite state and controls (batch "
+                             f"member {int(np.flatnonzero(bad)[0])}): a section with zero "
+                             "relative velocity (U_T = U_P = 0: the lift has no direction) or an "
+                             "overflow; the model cannot serve this point")
+    return out
 
 
 def wake_forcing(sysm: RotorSystem, psi_b: np.ndarray, load: np.ndarray) -> np.ndarray:
@@ -693,5 +722,7 @@ class HubLoads(Mapping):
 
 def hub_loads(psi, x: np.ndarray, u: np.ndarray, sysm: RotorSystem) -> HubLoads:
     """Instantaneous hub loads (see :class:`HubLoads`) of a batch of states (B, n_states),
-    by force summation of the aerodynamic and inertial section loads."""
-    return HubLoads(*_evaluate(sysm, psi, x, u, want_hub=True)[1].T)
+    by force summation of the aerodynamic and inertial section loads. Raises ValueError as
+    :func:`rhs` does where a finite state gives non-finite loads."""
+    return HubLoads(*_refuse_non_finite(_evaluate(sysm, psi, x, u, want_hub=True)[1], x, u,
+                                        "hub_loads: the hub loads").T)

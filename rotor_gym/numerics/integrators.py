@@ -27,10 +27,10 @@ from rotor_gym.model.system import (
     HubLoads,
     RotorSystem,
     _batch_inputs,
+    _evaluate,
     _model,
     build_rotor,
     hub_loads,
-    rhs,
 )
 from rotor_gym.parallel import run_split
 
@@ -105,6 +105,13 @@ def _check_steps(n_steps: int, low: int) -> None:
         raise ValueError(f"n_steps must be an integer >= {low}, got {n_steps!r}")
 
 
+def _derivative(psi, x, u, sysm: RotorSystem) -> np.ndarray:
+    """The compiled right-hand side as the integrators take it: a non-finite derivative
+    makes the rotor non-finite (it dies) instead of refusing the point as :func:`rhs`
+    does."""
+    return _evaluate(sysm, psi, x, u, want_dx=True)[0]
+
+
 def _rk4(sysm: RotorSystem, x, u, psi0, n_steps: int, record: bool):
     """Classical RK4 from Python over the compiled right-hand side."""
     h = sysm.lawson_step
@@ -112,10 +119,10 @@ def _rk4(sysm: RotorSystem, x, u, psi0, n_steps: int, record: bool):
     out = [x] if record else None
     for i in range(n_steps):
         p = psi + i * h
-        k1 = rhs(p, x, u, sysm)
-        k2 = rhs(p + h / 2, x + h / 2 * k1, u, sysm)
-        k3 = rhs(p + h / 2, x + h / 2 * k2, u, sysm)
-        k4 = rhs(p + h, x + h * k3, u, sysm)
+        k1 = _derivative(p, x, u, sysm)
+        k2 = _derivative(p + h / 2, x + h / 2 * k1, u, sysm)
+        k3 = _derivative(p + h / 2, x + h / 2 * k2, u, sysm)
+        k4 = _derivative(p + h, x + h * k3, u, sysm)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         if record:
             out.append(x)
@@ -131,7 +138,7 @@ def _adaptive(sysm: RotorSystem, x, u, psi0, n_steps: int, record: bool):
     grid = psi0 + sysm.lawson_step * np.arange(n_steps + 1)
 
     def fun(t, y):
-        return rhs(t, y.reshape(bsz, ns), u, sysm).ravel()
+        return _derivative(t, y.reshape(bsz, ns), u, sysm).ravel()
 
     rtol = sysm.config.numerics.rtol
     sol = solve_ivp(fun, (grid[0], grid[-1]), x.ravel(), method="DOP853", t_eval=grid,
