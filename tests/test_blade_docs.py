@@ -85,7 +85,12 @@ def test_docs_quote_the_stored_results(table):
 
 
 def test_stored_worked_example_is_what_the_code_computes():
-    """Regression guard: the stored frequencies and Lock number are today's."""
+    """Regression guard: the stored frequencies and Lock number are today's.
+
+    The frequencies to 1e-7: values stored from a venv with other numpy / scipy builds
+    differed from the pinned environment's by up to 1.4e-8 (lag1; the table blade's
+    finite-element eigenproblem goes through LAPACK), while a change of the model moves them by
+    far more."""
     from rotor_gym import load_config, natural_frequencies
 
     cfg = load_config(ROOT / "rotor_gym" / "cases" / "soft_inplane_model_rotor.toml")
@@ -93,7 +98,7 @@ def test_stored_worked_example_is_what_the_code_computes():
     assert cfg.rotor.lock_number == pytest.approx(w["lock_number"], rel=1e-12)
     nf = natural_frequencies(cfg).as_dict()
     for key, val in w["natural_frequencies_per_rev"].items():
-        assert nf[key] == pytest.approx(val, rel=1e-9), key
+        assert nf[key] == pytest.approx(val, rel=1e-7), key
 
 
 def test_the_docs_claims_about_the_thrust_hold():
