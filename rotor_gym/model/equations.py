@@ -419,24 +419,26 @@ def _inverse_influence_generic(m, X, z, out, coef, lmat):
                 t_prev, tk = tk, 2.0 * t * tk - t_prev
             for j in range(rank):
                 coef[j] += tk * umap[k, j]
-        # lmat = (L^-1)^T = sum_j a_j B_j^T (basis stored transposed), then L^-1 z column by
-        # column (each row's sum in the order of c)
-        # (row by row through 1-D views: a short contiguous loop that vectorizes)
-        for c in range(nb):
-            lrow = lmat[c]
-            for i in range(nb):
-                lrow[i] = 0.0 * t
-            for j in range(rank):
-                aj = coef[j]
-                brow = basis[j, c]
-                for i in range(nb):
-                    lrow[i] = _mac(lrow[i], brow[i], aj)
+        # lmat = (L^-1)^T = sum_j a_j B_j^T (basis stored transposed), all nb^2 entries of
+        # a term in one contiguous loop (B_j is contiguous): nb short loops of nb per term
+        # spent more on each loop's set-up than on its nb multiply-adds. Each entry sums the
+        # terms in the order of j, as before. Then L^-1 z column by column (each row's sum in
+        # the order of c).
+        nn = nb * nb
+        lflat = lmat.reshape(lmat.size)[:nn]           # the first nb^2 entries, row c at c nb
+        for k in range(nn):
+            lflat[k] = 0.0 * t
+        for j in range(rank):
+            aj = coef[j]
+            bflat = basis[j].reshape(nn)
+            for k in range(nn):
+                lflat[k] = _mac(lflat[k], bflat[k], aj)
         ob, zb = out[off:off + nb], z[off:off + nb]      # 1-D views: no wraparound tests
         for i in range(nb):
-            ob[i] = 0.0 * lmat[0, 0]
+            ob[i] = 0.0 * lflat[0]
         for c in range(nb):
             zc = zb[c]
-            lrow = lmat[c]
+            lrow = lflat[c * nb:(c + 1) * nb]
             for i in range(nb):
                 ob[i] += lrow[i] * zc
 
