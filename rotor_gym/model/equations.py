@@ -240,6 +240,28 @@ def _sqrt_dispatch(x):
 
 
 @_jit_flat
+def _add_rows(y, rows, coef, nj):
+    """y[i] += sum_j coef[j] rows[j, i] over j = 0..nj-1 (y (ni,), rows (>= nj, >= ni) with
+    unit stride along i, coef (>= nj,); ``rows`` real, y and coef of one dtype): every y_i
+    gains its terms one multiply-add each in the order of j, as the plain loop over j would
+    add them, but four rows per pass over y: a pass is a short loop whose set-up (alias checks,
+    remainder) cost as much as its work, and y is loaded and stored once per four terms."""
+    ni = y.shape[0]
+    j = 0
+    while j + 4 <= nj:
+        a0, a1, a2, a3 = coef[j], coef[j + 1], coef[j + 2], coef[j + 3]
+        r0, r1, r2, r3 = rows[j], rows[j + 1], rows[j + 2], rows[j + 3]
+        for i in range(ni):
+            y[i] = _mac(_mac(_mac(_mac(y[i], r0[i], a0), r1[i], a1), r2[i], a2), r3[i], a3)
+        j += 4
+    while j < nj:
+        a, r = coef[j], rows[j]
+        for i in range(ni):
+            y[i] = _mac(y[i], r[i], a)
+        j += 1
+
+
+@_jit_flat
 def _harmonics_row(w_r, w_sine, nw, psi, cpsi, spsi, row):
     """cos(r psi) for cosine wake states, sin(r psi) for sine states (exact angles): r =
     ``w_r`` the harmonic of each of the nw states, ``w_sine`` 1 for sine states; ``cpsi``,
@@ -341,6 +363,7 @@ def _inverse_influence_shared(m, X, z, out, w):
             scale = max(scale, abs(cache_zr[j]))
             diff = max(diff, abs(z[j].real - cache_zr[j]))
         hit = diff <= 1e-14 * scale
+    zp = rows[7]                # the block's real or imaginary parts of z
     if not hit:
         for blk in range(2):
             nb, off, _, rank, basis, _ = _wake_block(m, blk)
@@ -348,43 +371,40 @@ def _inverse_influence_shared(m, X, z, out, w):
                 continue
             a, ap = rows[5], rows[6]
             _cheb_coefficients(m, blk, xr, a, ap)
-            # ar = A^T = sum_j a_j B_j^T (basis stored transposed); sums column by column,
-            # each row's in the order of c
-            ar = cache_ar[blk]
+            # ar = A^T = sum_j a_j B_j^T (basis stored transposed), each term over its nb^2
+            # entries in one loop (as _inverse_influence_generic), row c at c nb; the sums of
+            # each entry, of B_j z_r and of A z_r in the order of j and c
+            nn = nb * nb
+            arf = cache_ar[blk].reshape(cache_ar.shape[1] * cache_ar.shape[2])[:nn]
+            for k in range(nn):
+                arf[k] = 0.0
             for c in range(nb):
-                for i in range(nb):
-                    ar[c, i] = 0.0
+                zp[c] = z[off + c].real
             for i in range(nb):
                 cache_arz[off + i] = 0.0
                 cache_apz[off + i] = 0.0
             for j in range(rank):
                 aj, apj = a[j], ap[j]
+                bflat = basis[j].reshape(nn)
+                for k in range(nn):
+                    arf[k] += aj * bflat[k]
                 for i in range(nb):
                     bz[i] = 0.0
-                for c in range(nb):
-                    zc = z[off + c].real
-                    for i in range(nb):
-                        bjc = basis[j, c, i]
-                        ar[c, i] += aj * bjc
-                        bz[i] += bjc * zc
+                _add_rows(bz[:nb], basis[j], zp, nb)
                 for i in range(nb):
                     cache_apz[off + i] += apj * bz[i]
-            for c in range(nb):
-                zc = z[off + c].real
-                for i in range(nb):
-                    cache_arz[off + i] += ar[c, i] * zc
+            _add_rows(cache_arz[off:off + nb], arf.reshape((nb, nb)), zp, nb)
         for j in range(nw):
             cache_zr[j] = z[j].real
         cache_x[0] = xr
     for blk in range(2):
         nb, off = _wake_block(m, blk)[:2]
-        ar = cache_ar[blk]
+        arf = cache_ar[blk].reshape(cache_ar.shape[1] * cache_ar.shape[2])[:nb * nb]
+        for c in range(nb):
+            zp[c] = z[off + c].imag
         for i in range(nb):
             bz[i] = 0.0
-        for c in range(nb):
-            zc = z[off + c].imag
-            for i in range(nb):
-                bz[i] += ar[c, i] * zc
+        _add_rows(bz[:nb], arf.reshape((nb, nb)), zp, nb)
         for i in range(nb):
             out[off + i] = complex(cache_arz[off + i], bz[i] + xi * cache_apz[off + i])
 
@@ -436,11 +456,22 @@ def _inverse_influence_generic(m, X, z, out, coef, lmat):
         ob, zb = out[off:off + nb], z[off:off + nb]      # 1-D views: no wraparound tests
         for i in range(nb):
             ob[i] = 0.0 * lflat[0]
-        for c in range(nb):
+        # four columns per pass (as _add_rows; with plain products, as lmat has the state's
+        # dtype: a complex one here is the Pitt-Peters state's, which returned above)
+        c = 0
+        while c + 4 <= nb:
+            z0, z1, z2, z3 = zb[c], zb[c + 1], zb[c + 2], zb[c + 3]
+            l0, l1 = lflat[c * nb:(c + 1) * nb], lflat[(c + 1) * nb:(c + 2) * nb]
+            l2, l3 = lflat[(c + 2) * nb:(c + 3) * nb], lflat[(c + 3) * nb:(c + 4) * nb]
+            for i in range(nb):
+                ob[i] = (((ob[i] + l0[i] * z0) + l1[i] * z1) + l2[i] * z2) + l3[i] * z3
+            c += 4
+        while c < nb:
             zc = zb[c]
             lrow = lflat[c * nb:(c + 1) * nb]
             for i in range(nb):
                 ob[i] += lrow[i] * zc
+            c += 1
 
 
 @_jit_flat
@@ -490,10 +521,11 @@ class InverseWork(NamedTuple):
     # complex states: the real-part work of L(X)^-1 z, shared by the next evaluations with the
     # same real X and z (a complex-step batch: all its directions have the same real part)
     cache_ar: np.ndarray    # (2, nl, nl) L^-1 at the real X, transposed: cosine, sine blocks
-    cache: np.ndarray       # (7, max(nw, nl, rank)) real rows: [0, 0] the real X of the
+    cache: np.ndarray       # (8, max(nw, nl, rank)) real rows: [0, 0] the real X of the
     #                         cached entry (NaN: none), the real z of it (nw), L^-1 z_r (nw),
     #                         d(L^-1)/dX z_r (nw), scratch of these products (nl), a_j(X_r)
-    #                         and a_j'(X_r) (rank: the Chebyshev coefficients)
+    #                         and a_j'(X_r) (rank: the Chebyshev coefficients), the real or
+    #                         imaginary parts of one block of z (nl)
 
 
 class Work(NamedTuple):
@@ -529,7 +561,7 @@ def make_work(m, like):
     nw = max(m.nw, 1)
     nl = max(m.n_cos, m.nw - m.n_cos, 1)
     rank = max(m.rank_c, m.rank_s, 1)
-    cache = np.zeros((7, max(nw, nl, rank)))
+    cache = np.zeros((8, max(nw, nl, rank)))
     cache[0, 0] = np.nan
     inv = InverseWork(np.zeros(rank, dt), np.zeros((nl, nl), dt), np.zeros((2, nl, nl)), cache)
     return Work(np.zeros(m.ncols, dt), np.zeros((20, g), dt), np.zeros(max(m.nfields, 1), dt),
@@ -642,12 +674,10 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             udot[g] = zero
             tail[g] = zero
             vd_int += vd_s[g] * wm_s[g]
+        _add_rows(udot, run_s, integ, Ns)
         for h in range(Ns):
-            a = integ[h]
-            b = vd_s[h] * mass_s[h]
-            for g in range(Ns):
-                udot[g] = _mac(udot[g], run_s[h, g], a)
-                tail[g] = _mac(tail[g], run_s[h, g], b)
+            integ[h] = vd_s[h] * mass_s[h]            # now the Coriolis tail's integrand
+        _add_rows(tail, run_s, integ, Ns)
         fl = w.fields
         o_s2, o_aw, o_av = Ns, 2 * Ns, 3 * Ns
         o_p = 4 * Ns
@@ -684,10 +714,10 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             _harmonics_row(w_r, w_sine, nw, psi_q, cpsi, spsi, tab)
             for g in range(Na):
                 lam[g] = lam_f
+            lcoef = w.tau                              # scratch until add_wake_forcing
             for j in range(nw):
-                c = x[m.nbs + j] * tab[j]
-                for g in range(Na):
-                    lam[g] = _mac(lam[g], w_phi[j, g], c)
+                lcoef[j] = x[m.nbs + j] * tab[j]
+            _add_rows(lam[:Na], w_phi, lcoef, nw)
         else:
             for g in range(Na):
                 lam[g] = lam_f + held
@@ -869,10 +899,7 @@ def add_wake_forcing(w_G, nw, tab, lw, tau, out):
     nw the wake states)."""
     for j in range(nw):
         tau[j] = 0.0 * tau[j]
-    for g in range(lw.shape[0]):
-        a = lw[g]
-        for j in range(nw):
-            tau[j] = _mac(tau[j], w_G[g, j], a)
+    _add_rows(tau[:nw], w_G, lw, lw.shape[0])
     for j in range(nw):
         out[j] += tab[j] * tau[j]
 
@@ -890,11 +917,7 @@ def _apply_block(Q, nbs, nw, n_cos, mbt, mwt, x, y, zero):
         xq, yq = x[q * n2:(q + 1) * n2], y[q * n2:(q + 1) * n2]
         for i in range(n2):
             yq[i] = zero
-        for j in range(n2):
-            a = xq[j]
-            mrow = mbt[j]
-            for i in range(n2):
-                yq[i] = _mac(yq[i], mrow[i], a)
+        _add_rows(yq, mbt, xq, n2)
     # the wake's operator is block diagonal, cosine states then sine states (Lc, Ls): the
     # zero blocks are skipped (Pitt-Peters, n_cos = 0: one block)
     xw, yw = x[nbs:nbs + nw], y[nbs:nbs + nw]
@@ -903,11 +926,7 @@ def _apply_block(Q, nbs, nw, n_cos, mbt, mwt, x, y, zero):
     for blk in range(2):
         lo, hi = (n_cos, nw) if blk else (0, n_cos)
         xb, yb = xw[lo:hi], yw[lo:hi]
-        for j in range(hi - lo):
-            a = xb[j]
-            mrow = mwt[lo + j, lo:hi]
-            for i in range(hi - lo):
-                yb[i] = _mac(yb[i], mrow[i], a)
+        _add_rows(yb, mwt[lo:hi, lo:hi], xb, hi - lo)
 
 
 @_jit_flat
