@@ -185,6 +185,7 @@ class Model(NamedTuple):
     E0T: np.ndarray         # exp(A0 h / 2), transposed
     spans: np.ndarray       # (2n, K, 2) uint64: nonzero column ranges [lo, hi) of each S_lin row
     pt_spans: np.ndarray    # (n, K, 2) int: nonzero column ranges [lo, hi) of each PT row
+    pt_pair: np.ndarray     # (n,) bool: PT row i + 1 has row i's ranges (two modes of a kind)
     # section model (rotor_gym.model.airfoil): 0 the closed-form linear section, 1 a table
     airfoil_kind: int
     plain_section: bool     # the linear section without compressibility or tip loss
@@ -625,6 +626,7 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
     # costs an atomic reference-count increment and decrement per iteration
     blade_psi, spans, S_lin, run_s, PT, pt_spans, w_phi, w_G = (
         m.blade_psi, m.spans, m.S_lin, m.run_s, m.PT, m.pt_spans, m.w_phi, m.w_G)
+    pt_pair = m.pt_pair
     ps, pb, pa, modal, wv = m.pts_s, m.pts_b, m.pts_a, m.modal, m.wake_v
     xs, wm_s, mass_s, pre_s, ctl_s, tw_s = (ps[S_X], ps[S_WM], ps[S_MASS], ps[S_PRE],
                                             ps[S_CTL], ps[S_TW:S_TW + 2])
@@ -802,27 +804,55 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
                 sec[9, g] = ctl_a[g] * th_ctrl + pre_a[g] + phi_pts[g]
                 sec[10, g] = phi_pts[g]
         # modal forces: linear part + nonlinear fields projected + pitch inertia + precone
-        for i in range(n):
-            # over the nonzero column ranges of the mode's row only (a flap mode sees no lag
-            # fields, ...), in four partial sums (k = lo, lo + 1, lo + 2, lo + 3 mod 4 in each
-            # range) in registers: one chain of dependent multiply-adds would wait on each
-            # addition in turn
+        # over the nonzero column ranges of each mode's row only (a flap mode sees no lag
+        # fields, ...), in four partial sums (k = lo, lo + 1, lo + 2, lo + 3 mod 4 in each
+        # range) in registers: one chain of dependent multiply-adds would wait on each
+        # addition in turn. Two modes of one kind have the same ranges (pt_pair): their rows
+        # go through together, eight chains sharing the loads of the fields, each mode's sums
+        # in the same order as alone.
+        i = 0
+        while i < n:
+            pair = i + 1 < n and pt_pair[i]
             a0, a1, a2, a3 = zero, zero, zero, zero
+            b0, b1, b2, b3 = zero, zero, zero, zero
             for r in range(pt_spans.shape[1]):
                 lo, hi = pt_spans[i, r, 0], pt_spans[i, r, 1]
                 prow, frow = PT[i, lo:hi], fl[lo:hi]      # 1-D views indexed from 0
                 k, kn = 0, hi - lo
-                while k + 4 <= kn:
-                    a0 = _mac(a0, prow[k], frow[k])
-                    a1 = _mac(a1, prow[k + 1], frow[k + 1])
-                    a2 = _mac(a2, prow[k + 2], frow[k + 2])
-                    a3 = _mac(a3, prow[k + 3], frow[k + 3])
-                    k += 4
-                while k < kn:
-                    a0 = _mac(a0, prow[k], frow[k])
-                    k += 1
+                if pair:
+                    qrow = PT[i + 1, lo:hi]
+                    while k + 4 <= kn:
+                        f0, f1, f2, f3 = frow[k], frow[k + 1], frow[k + 2], frow[k + 3]
+                        a0 = _mac(a0, prow[k], f0)
+                        a1 = _mac(a1, prow[k + 1], f1)
+                        a2 = _mac(a2, prow[k + 2], f2)
+                        a3 = _mac(a3, prow[k + 3], f3)
+                        b0 = _mac(b0, qrow[k], f0)
+                        b1 = _mac(b1, qrow[k + 1], f1)
+                        b2 = _mac(b2, qrow[k + 2], f2)
+                        b3 = _mac(b3, qrow[k + 3], f3)
+                        k += 4
+                    while k < kn:
+                        a0 = _mac(a0, prow[k], frow[k])
+                        b0 = _mac(b0, qrow[k], frow[k])
+                        k += 1
+                else:
+                    while k + 4 <= kn:
+                        a0 = _mac(a0, prow[k], frow[k])
+                        a1 = _mac(a1, prow[k + 1], frow[k + 1])
+                        a2 = _mac(a2, prow[k + 2], frow[k + 2])
+                        a3 = _mac(a3, prow[k + 3], frow[k + 3])
+                        k += 4
+                    while k < kn:
+                        a0 = _mac(a0, prow[k], frow[k])
+                        k += 1
             force = f[m.nS + i] + ((a0 + a1) + (a2 + a3)) + cyc * c_theta[i] + force0[i]
             qdd[i] = force * minv[i]
+            if pair:
+                force = (f[m.nS + i + 1] + ((b0 + b1) + (b2 + b3)) + cyc * c_theta[i + 1]
+                         + force0[i + 1])
+                qdd[i + 1] = force * minv[i + 1]
+            i += 2 if pair else 1
         if want_sections:
             sec = sections[q]
             for i in range(n):
@@ -1097,6 +1127,7 @@ def model_of(sysm: Any) -> Model:
     tables = InverseTables(wake_kind=kind, nw=nw, n_cos=ints["n_cos"], kc=ints["kc"],
                            ks=ints["ks"], rank_c=ints["rank_c"], rank_s=ints["rank_s"],
                            x_max=float(x_max), **tabs)
+    pt_spans = _row_spans(sysm.field_projection.T)
     return Model(
         Q=sysm.n_blades, n=sysm.n_modes, nbs=sysm.n_blade_states, nstate=sysm.n_states,
         ncols=sysm.state_matrix.shape[1], nS=sysm.field_matrix.shape[1], Ns=b.quad_s.x.size,
@@ -1129,7 +1160,7 @@ def model_of(sysm: Any) -> Model:
                         MODAL_FORCE0: np.broadcast_to(sysm.force0, (sysm.n_modes,))}),
         blade_psi=f64(sysm.blade_psi), wake_v=f64(wake_v), **arr, inv=tables, A0T=a0, E0T=e0,
         spans=_row_spans(sysm.state_matrix, np.uint64),
-        pt_spans=_row_spans(sysm.field_projection.T),
+        pt_spans=pt_spans, pt_pair=_equal_to_next(pt_spans),
         airfoil_kind=airfoil.AIRFOIL_KINDS["linear" if sysm.section is None else "table"],
         plain_section=plain,
         tip_loss_kind=airfoil.TIP_LOSS_KINDS[rc.tip_loss],
@@ -1170,4 +1201,11 @@ def _row_spans(mat: np.ndarray, dtype: type = np.int64) -> np.ndarray:
     for i, r in enumerate(rows):
         if r:
             out[i, :len(r)] = r
+    return out
+
+
+def _equal_to_next(spans: np.ndarray) -> np.ndarray:
+    """(rows,) bool: row i + 1 of ``spans`` (rows, K, 2) equals row i (the last row: False)."""
+    out = np.zeros(spans.shape[0], np.bool_)
+    out[:-1] = np.all(spans[1:] == spans[:-1], axis=(1, 2))
     return out
