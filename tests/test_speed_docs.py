@@ -170,8 +170,8 @@ def test_the_first_run_and_peak_sentences_are_the_stored_runs():
     timers = json.loads((RESULTS / "compile_timers.json").read_text())
     assert timers["env_run_batch_signatures"] == 1
     readme = " ".join((ROOT / "README.md").read_text().split())
-    assert 20.0 <= demo <= 45.0 and (
-        "the first run compiles for about half a minute of CPU (the env's first step alone "
+    assert 20.0 <= demo < 60.0 and (
+        "the first run compiles for well under a minute of CPU (the env's first step alone "
         f"about {env:.0f} s)") in readme
     rhs = json.loads((RESULTS / "rhs.json").read_text())["rows"]
     batch = [r["fraction of one core's peak"] for r in rhs if r["path"] == "batch 64"]
@@ -215,6 +215,10 @@ def test_the_bounds_paragraph_is_the_stored_flop_counts():
     wake = {r["rotor"]: r["wake share"] for r in rows if r["path"] == "single"}
     assert (f"{pct(wake['peters-he M=9 S=3'])} % at M = 9, {pct(wake['peters-he M=15 S=3'])} % "
             "at M = 15") in text
+    series = [r["fraction of one core's peak"] for r in rows if r["path"] != "complex-step"
+              and r["rotor"] in ("peters-he M=9 S=3", "peters-he M=12 S=3", "peters-he M=15 S=3",
+                                 "baseline peters-he M=9 S=3")]
+    assert f"{span(series)} % of peak from M = 9 up" in text
     light = next(r for r in rows if r["rotor"].startswith("light") and r["path"] == "single")
     flops = _load("flops")
     assert f"About {light['GFLOP/s'] / flops.CLOCK_GHZ:.1f} flops a cycle" in text
