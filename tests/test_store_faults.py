@@ -165,7 +165,9 @@ def test_two_runs_on_one_store_do_not_both_compute(tmp_path):
     store, lock, log = store_path(out, "long"), out / "long.jsonl.lock", tmp_path / "wait.err"
     args = [sys.executable, "-c", CLI, "study", "run", str(spec), "--out", str(out),
             "--workers", "0", "--no-plot"]
-    first = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    first_err = tmp_path / "first.err"
+    with open(first_err, "w") as fh:         # its last lines go into a failure's message
+        first = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=fh)
     waiter = None
     try:
         _wait_for(lambda: first.poll() is not None or (
@@ -189,7 +191,8 @@ def test_two_runs_on_one_store_do_not_both_compute(tmp_path):
                f"{first.pid}" in log.read_text()
         assert first.poll() is None
         first.terminate()                                    # the waiter takes over
-        assert first.wait(60) == 143
+        code = first.wait(60)
+        assert code == 143, (code, first_err.read_text()[-2000:])
         by_first = store.read_bytes()
         n_first = len(by_first.splitlines())
         _wait_for(lambda: len(store.read_bytes().splitlines()) >= n_first + 2,
