@@ -533,13 +533,13 @@ class Work(NamedTuple):
     """Scratch arrays of one rotor evaluation (dtype of the state)."""
 
     f: np.ndarray           # (ncols,) f = x_blade @ S_lin
-    pts: np.ndarray         # (20, max(Ns, Nb, Na)) per-point scratch, rows: the integrand of
+    pts: np.ndarray         # (22, max(Ns, Nb, Na)) per-point scratch, rows: the integrand of
     #                         u_dot, u_dot, the Coriolis tail, sin and cos of the double
     #                         pitch angles at the structural points, the bending stations and
     #                         the aerodynamic points, the inflow, the load on the wake, then
     #                         sin and cos of the pitch angle at the structural, aerodynamic
-    #                         points and bending stations, U_T, U_P and the pitching moment at the
-    #                         aerodynamic points
+    #                         points and bending stations, U_T, U_P, the pitching moment, the
+    #                         pitch rate and the reverse-flow weight at the aerodynamic points
     fields: np.ndarray
     tab: np.ndarray
     tau: np.ndarray
@@ -565,7 +565,7 @@ def make_work(m, like):
     cache = np.zeros((8, max(nw, nl, rank)))
     cache[0, 0] = np.nan
     inv = InverseWork(np.zeros(rank, dt), np.zeros((nl, nl), dt), np.zeros((2, nl, nl)), cache)
-    return Work(np.zeros(m.ncols, dt), np.zeros((20, g), dt), np.zeros(max(m.nfields, 1), dt),
+    return Work(np.zeros(m.ncols, dt), np.zeros((22, g), dt), np.zeros(max(m.nfields, 1), dt),
                 np.zeros((m.Q, nw)), np.zeros(nw, dt), np.zeros(nw, dt), np.zeros(m.n, dt),
                 np.zeros(6, dt), np.zeros(6, dt),
                 np.zeros(m.nstate, dt), np.zeros(1, dt), np.zeros((1, 12, 1), dt), inv)
@@ -641,7 +641,7 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
     # sin, cos of the section pitch itself: at the structural points (the aerodynamic points'
     # with shared_angles), at the aerodynamic points, and scratch for the bending stations'
     s1, c1, s1a_buf, c1a_buf, s1b_buf, c1b_buf = wp[11], wp[12], wp[13], wp[14], wp[15], wp[16]
-    ut_buf, up_buf, mom_buf = wp[17], wp[18], wp[19]
+    ut_buf, up_buf, mom_buf, thd_buf, rfw_buf = wp[17], wp[18], wp[19], wp[20], wp[21]
     qdd = w.qdd
     # the section model's scalars and tables, for the sections other than the plain linear one
     sk = (m.airfoil_kind, m.half_a, m.cd, m.prandtl_glauert, m.tip_mach, m.tip_loss_kind)
@@ -750,6 +750,11 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
         vd_pts, wd_pts = f[m.o_vd_a:m.o_vd_a + Na], f[m.o_wd_a:m.o_wd_a + Na]
         phi_pts, phid_pts = f[m.o_phi_a:m.o_phi_a + Na], f[m.o_phid_a:m.o_phid_a + Na]
         f2_pts, f3_pts = fl[o_f2:o_f2 + Na], fl[o_f3:o_f3 + Na]
+        # two loops over the points, the section velocities and then the loads: one loop
+        # reading and writing all 20-odd arrays needs more runtime alias checks than LLVM
+        # vectorizes with (-vectorize-memory-check-threshold, 128), each half fewer; the
+        # arithmetic of each point is the same (U_T, U_P, the pitch rate and the reverse-flow
+        # weight pass through the scratch rows exactly)
         for g in range(Na if aero else 0):
             v_a, w_a = v_pts[g], w_pts[g]
             vp_a, wp_a = vp_pts[g], wp_pts[g]
@@ -763,7 +768,12 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             # damping (rf_vanish); the noncirculatory lift stays
             rfw_ut = airfoil.reverse_flow_weight(ut)   # computed always: a select, not a branch
             rfw = rfw_ut if vanish else 1.0 + 0.0 * ut
-            up = up - hc_a[g] * (thd * rfw)           # three-quarter-chord normal velocity
+            ut_buf[g] = ut
+            up_buf[g] = up - hc_a[g] * (thd * rfw)    # three-quarter-chord normal velocity
+            thd_buf[g] = thd
+            rfw_buf[g] = rfw
+        for g in range(Na if aero else 0):
+            ut, up, thd, rfw = ut_buf[g], up_buf[g], thd_buf[g], rfw_buf[g]
             ut2, up2 = ut * ut, up * up
             u2 = ut2 + up2
             speed = _sqrt(u2) if rf else ut
@@ -789,8 +799,6 @@ def rotor_eval(m, section, psi, x, u, mu, held, dx, what, sections, w):
             f2_pts[g] = f2
             mom_buf[g] = moment
             lw[g] = ltw * f3 * wa[g]
-            ut_buf[g] = ut
-            up_buf[g] = up
         if m.has_moment and aero:
             for g in range(Na):
                 fl[o_fm + g] = mom_buf[g]
