@@ -228,13 +228,14 @@ def test_the_bounds_paragraph_is_the_stored_flop_counts():
 
 def test_complex_step_directions_beat_real_rotors_where_the_docs_say():
     """docs/numerics.md, The compiled physics: per member, the complex-step path runs more
-    revolutions per second than the single real path at Peters-He M = 9 and 15, fewer on the
-    light rotor (rhs.json)."""
+    revolutions per second than the single real path at Peters-He M = 15, fewer at M = 9 and
+    on the light rotor (rhs.json)."""
     rows = json.loads((RESULTS / "rhs.json").read_text())["rows"]
     rate = {(r["rotor"], r["path"]): r["member rev/s"] for r in rows}
-    for rotor in ("baseline peters-he M=9 S=3", "peters-he M=15 S=3"):
-        assert rate[rotor, "complex-step"] > rate[rotor, "single"]
-    light = "light 2-2-0 pitt-peters"
-    assert rate[light, "complex-step"] < rate[light, "single"]
-    assert "at M = 9 and 15 a complex-step direction runs more revolutions per second" in \
-        " ".join(NUMERICS.split())
+    assert rate["peters-he M=15 S=3", "complex-step"] > rate["peters-he M=15 S=3", "single"]
+    for rotor in ("baseline peters-he M=9 S=3", "light 2-2-0 pitt-peters"):
+        assert rate[rotor, "complex-step"] < rate[rotor, "single"]
+    text = " ".join(NUMERICS.split())
+    assert "at M = 15 a complex-step direction runs more revolutions per second" in text
+    assert "at M = 9, since the series runs as long loops (e97fa50, below), and on the light " \
+        "rotor, fewer" in text
