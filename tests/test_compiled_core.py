@@ -250,3 +250,37 @@ def test_a_section_at_rest_is_refused_by_rhs_and_hub_loads():
     # the integrators do not refuse: the rotor at the point dies, the other one does not
     y = propagate(sysm, x, np.zeros(4), psi, 1, method="rk4")
     assert np.all(np.isfinite(y[0])) and not np.all(np.isfinite(y[1]))
+
+
+def test_four_rows_per_pass_sum_as_the_plain_loop_does():
+    """equations._add_rows (docs/numerics.md, short loops): y_i gains its terms one
+    multiply-add each in the order of j, so its result is bitwise that of the plain loop over
+    j compiled the same way (real and complex y, every remainder of nj mod 4, sizes 1-33), and
+    within round-off of numpy's y + coef @ rows."""
+    from numba import njit
+
+    from rotor_gym.model import equations
+
+    @njit(fastmath=equations._FASTMATH, error_model="numpy")
+    def plain(y, rows, coef, nj):
+        for j in range(nj):
+            a, r = coef[j], rows[j]
+            for i in range(y.shape[0]):
+                y[i] = equations._mac(y[i], r[i], a)
+
+    rng = np.random.default_rng(7)
+    for dt in (np.float64, np.complex128):
+        for nj in range(10):
+            for ni in (1, 3, 8, 16, 33):
+                rows = rng.standard_normal((nj + 2, ni + 1))[:, :ni]     # unit stride along i
+                coef = rng.standard_normal(nj + 1).astype(dt)
+                y0 = rng.standard_normal(ni).astype(dt)
+                if dt is np.complex128:
+                    coef += 1j * rng.standard_normal(nj + 1)
+                    y0 += 1j * rng.standard_normal(ni)
+                got, want = y0.copy(), y0.copy()
+                equations._add_rows(got, rows, coef, nj)
+                plain(want, rows, coef, nj)
+                assert np.array_equal(got, want), (dt, nj, ni)
+                ref = y0 + coef[:nj] @ rows[:nj]
+                assert np.allclose(got, ref, rtol=1e-13, atol=1e-13), (dt, nj, ni)
