@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from rotor_gym.config import Config
+from rotor_gym.model import compile_ahead
 from rotor_gym.model.system import HubLoads, RotorSystem, momentum_inflow
 from rotor_gym.numerics.derivatives import jacobian
 from rotor_gym.numerics.integrators import (
@@ -319,7 +320,10 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
         No convergence within ``trim.max_iterations`` or a non-finite residual; carries the
         residual history.
     """
-    sysm = as_system(case)
+    # the Newton Jacobian's complex-step driver compiles in a helper process while this one
+    # compiles the float64 path, where both are compiled afresh (rotor_gym.model.compile_ahead)
+    with compile_ahead.alongside(np.complex128):
+        sysm = as_system(case)
     tc = sysm.config.trim
     mode = mode or tc.mode
     prob = shooting_problem(sysm, mode, x0, controls, uniform_inflow,

@@ -22,12 +22,16 @@ def run_demo(cfg: Config, quiet: bool = False) -> dict[str, Any]:
     from rotor_gym.analysis.shooting import trim
     from rotor_gym.analysis.stability import floquet
     from rotor_gym.cli.report import print_modes, print_trim
+    from rotor_gym.model import compile_ahead
     from rotor_gym.model.system import build_rotor
     from rotor_gym.numerics.integrators import simulate
 
     say = (lambda *a: None) if quiet else print
     out: dict[str, Any] = {}
-    sysm = build_rotor(cfg)
+    # the trim's complex-step driver compiles in a helper process meanwhile, where it is not
+    # compiled yet (rotor_gym.model.compile_ahead)
+    with compile_ahead.alongside(np.complex128):
+        sysm = build_rotor(cfg)
     say(f"== rotor_gym demo: Q = {sysm.n_blades}, {cfg.blade.model} "
         f"{cfg.blade.flap_modes}-{cfg.blade.lag_modes}-{cfg.blade.torsion_modes} blade "
         f"(flap-lag-torsion modes), wake {cfg.wake.model}, {sysm.n_states} states")

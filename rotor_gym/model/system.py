@@ -31,11 +31,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import typeof
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from rotor_gym.config import Config
-from rotor_gym.model import equations
+from rotor_gym.model import compile_ahead, equations
 from rotor_gym.model.airfoil import SectionTable, section_table
 from rotor_gym.model.blade import BladeStructure, build_blade
 from rotor_gym.model.quadrature import running_integral_matrix
@@ -325,6 +326,10 @@ def assemble_rotor(cfg: Config, b: BladeStructure) -> RotorSystem:
         k_lift_nc=rc.lock_number / (6.0 * rc.lift_slope) * 0.5 * np.pi * chord,
         k_pitch_damping=rc.lock_number / (6.0 * rc.lift_slope) * 0.25 * np.pi * chord**2,
         section=section)
+    # the numba types of the compiled driver are known from here on (the values below are
+    # not): a helper process may compile another dtype's driver while this one compiles the
+    # float64 one in the step floors below (rotor_gym.model.compile_ahead)
+    compile_ahead.rotor_built(lambda dtype, s=sysm: run_batch_signature(s, dtype))
     if b.exact_elastic is not None and b.exact_centrifugal is not None:
         # a table blade: the linear stiffness at zero pitch (untwisted) is its finite elements'
         # exact one, in place of the quadrature's; the Gauss points keep the pitch-dependent,
@@ -562,27 +567,49 @@ def _filled(shape: tuple, dtype, value) -> np.ndarray:
 _NO_FACTOR = np.zeros((1, 1, 1))
 
 
-def _evaluate(sysm: RotorSystem, psi, x, u, want_dx: bool = False, want_hub: bool = False,
-              aero: bool = True, want_sections: bool = False):
-    """(dx (B, n) or None, hub (B, 6) or None, sections (B, Q, 12, K) or None)."""
+def _evaluation_call(sysm: RotorSystem, psi, x, u, want_dx: bool, want_hub: bool, aero: bool,
+                     want_sections: bool) -> tuple[int, tuple, tuple, tuple]:
+    """The arguments of the compiled driver in its evaluation mode (n_steps = -1): the batch
+    size, its head and tail arguments (``parallel.run_split``) and the outputs (dx (B, n),
+    hub (B, 6), sections (B, Q, 12, K), each None when not wanted)."""
     psi, x, u, mu, held = _batch_inputs(sysm, psi, x, u)
     bsz = x.shape[0]
-    dx = np.empty_like(x) if want_dx else np.empty((1, 1), x.dtype)
-    hub = np.empty((bsz, 6), x.dtype) if want_hub else np.empty((1, 6), x.dtype)
+    dx = np.empty_like(x) if want_dx else np.empty((bsz, 1), x.dtype)
+    hub = np.empty((bsz, 6), x.dtype)
     k = max(sysm.blade.quad_a.x.size, sysm.n_modes)
     sec = (np.zeros((bsz, sysm.n_blades, 12, k), x.dtype) if want_sections
            else np.zeros((1, 1, 12, 1), x.dtype))
     what = ((equations.EVAL_DX if want_dx else 0) | (equations.EVAL_HUB if want_hub else 0)
             | (equations.EVAL_AERO if aero else 0)
             | (equations.EVAL_SECTIONS if want_sections else 0))
-    # the one compiled driver, in its evaluation mode (n_steps = -1); h, the wake's
-    # integrating factor and record are not read there
+    # h, the wake's integrating factor and record are not read in the evaluation mode
     m = _model(sysm)
-    run_split(equations.run_batch, bsz, bsz, (m, m.section),
-              (-1, 0.0, psi, x, u, mu, held, _NO_FACTOR, _NO_FACTOR, False,
-               (dx if want_dx else np.empty((bsz, 1), x.dtype))[None], False,
-               hub if want_hub else np.empty((bsz, 6), x.dtype), what, sec))
-    return dx if want_dx else None, hub if want_hub else None, sec if want_sections else None
+    return bsz, (m, m.section), (-1, 0.0, psi, x, u, mu, held, _NO_FACTOR, _NO_FACTOR, False,
+                                 dx[None], False, hub, what, sec), (
+        dx if want_dx else None, hub if want_hub else None, sec if want_sections else None)
+
+
+def _evaluate(sysm: RotorSystem, psi, x, u, want_dx: bool = False, want_hub: bool = False,
+              aero: bool = True, want_sections: bool = False):
+    """(dx (B, n) or None, hub (B, 6) or None, sections (B, Q, 12, K) or None)."""
+    bsz, head, tail, outputs = _evaluation_call(sysm, psi, x, u, want_dx, want_hub, aero,
+                                                want_sections)
+    # the one compiled driver, in its evaluation mode
+    compile_ahead.wait(tail[3].dtype)                     # tail[3]: the states x
+    run_split(equations.run_batch, bsz, bsz, head, tail)
+    return outputs
+
+
+def run_batch_signature(sysm: RotorSystem, dtype: type = np.complex128) -> tuple:
+    """The numba argument types of the compiled driver ``equations.run_batch`` for this
+    rotor's states of ``dtype`` (float64 or complex128): the signature that a call of either
+    of its modes (an evaluation, a Lawson integration) compiles, for
+    :mod:`rotor_gym.model.compile_ahead`. Builds the arguments of a one-member evaluation
+    without running it."""
+    x = np.zeros((1, sysm.n_states), dtype)
+    bsz, head, tail, _ = _evaluation_call(sysm, 0.0, x, np.zeros(4, dtype), True, False, True,
+                                          False)
+    return tuple(typeof(a) for a in (*head, 0, bsz, *tail))
 
 
 def _blade_azimuths(psi, sysm: RotorSystem) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from rotor_gym.config import Config
-from rotor_gym.model import equations
+from rotor_gym.model import compile_ahead, equations
 from rotor_gym.model.system import (
     HubLoads,
     RotorSystem,
@@ -89,6 +89,7 @@ def _lawson(sysm: RotorSystem, x0, u, psi0, n_steps: int, record: bool, want_loa
     out = np.empty((n_steps + 1 if record else 1, bsz, n), x.dtype)
     loads = np.empty((bsz, 6), x.dtype)
     m = _model(sysm)
+    compile_ahead.wait(x.dtype)
     run_split(equations.run_batch, bsz, bsz * max(1, n_steps) * 4, (m, m.section),
               (int(n_steps), float(f.step), psi, x, u, mu, held, aw, ew, per_member, out,
                bool(record), loads, equations.EVAL_HUB if want_loads else 0,
