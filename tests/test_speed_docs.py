@@ -29,7 +29,8 @@ def _load(name: str):
     return mod
 
 
-@pytest.mark.parametrize("stored", ["ab.json", "ab_first_run.json", "ab_landing.json"])
+@pytest.mark.parametrize("stored", ["ab.json", "ab_first_run.json", "ab_first_run_helper.json",
+                                    "ab_landing.json"])
 def test_docs_quote_the_stored_ab_tables(stored):
     result = json.loads((RESULTS / stored).read_text())
     table = _load("ab").markdown(result)
@@ -172,11 +173,38 @@ def test_the_first_run_and_peak_sentences_are_the_stored_runs():
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert 20.0 <= demo < 60.0 and (
         "the first run compiles for well under a minute of CPU (the env's first step alone "
-        f"about {env:.0f} s)") in readme
+        f"about {env:.0f} s;") in readme
     rhs = json.loads((RESULTS / "rhs.json").read_text())["rows"]
     batch = [r["fraction of one core's peak"] for r in rhs if r["path"] == "batch 64"]
     assert (f"reaches {100 * min(batch):.0f}-{100 * max(batch):.0f} % of one core's peak "
             "(rhs.json, batch 64; target 35 %)") in text
+
+
+def test_the_helper_sentences_are_the_stored_run():
+    """docs/numerics.md: the compile the demo and the trim wait for with the helper process
+    (cold - warm of ab_first_run_helper.json), the env's unchanged, and the demo's CPU."""
+    result = json.loads((RESULTS / "ab_first_run_helper.json").read_text())
+    before, after = (r["label"] for r in result["meta"]["revisions"])
+    rows = {(r["measure"], r["revision"]): r for r in result["rows"]}
+
+    def c(what, rev, key="compile"):
+        return rows[f"first run {what}", rev][key]
+
+    text = " ".join(NUMERICS.split())
+    assert (f"`rotor-gym demo` waits for went from {c('demo', before):.0f} s to "
+            f"{c('demo', after):.0f} s and `rotor-gym trim`'s from {c('trim', before):.0f} s "
+            f"to {c('trim', after):.0f} s") in text
+    assert c("demo", after) < c("demo", before) and c("trim", after) < c("trim", before)
+    assert (f"stayed where it was ({c('env', before):.0f} and {c('env', after):.0f} s)"
+            in text)
+    assert abs(c("env", after) / c("env", before) - 1.0) < 0.15
+    assert (f"The CPU seconds of the demo rose from {c('demo', before, 'compile_cpu'):.0f} to "
+            f"{c('demo', after, 'compile_cpu'):.0f} s") in text
+    assert c("demo", after, "compile_cpu") > c("demo", after)     # the helper's CPU counted
+    assert min(c("demo", after), c("trim", after)) > 20.0           # "still beyond" the target
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert ("compile their complex-step part in a helper process meanwhile and wait about "
+            f"{c('demo', after):.0f} s and {c('trim', after):.0f} s)") in readme
 
 
 def test_the_context_figures_are_the_stored_run():

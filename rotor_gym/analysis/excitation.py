@@ -17,11 +17,11 @@ import numpy as np
 
 from rotor_gym.analysis.damping import MovingBlockResult, moving_block
 from rotor_gym.analysis.multiblade import mbc_kinds, to_multiblade
-from rotor_gym.analysis.shooting import TrimResult, trim
+from rotor_gym.analysis.shooting import TrimResult, system_to_trim, trim
 from rotor_gym.analysis.stability import FloquetResult, floquet, mode_names
 from rotor_gym.config import Config, ConfigError
 from rotor_gym.model.system import RotorSystem
-from rotor_gym.numerics.integrators import as_system, step
+from rotor_gym.numerics.integrators import step
 
 __all__ = ["ExcitationResult", "excite"]
 
@@ -114,7 +114,7 @@ def excite(case: Config | RotorSystem | TrimResult, mode: str = "lag1-regressive
     if not (np.isfinite(decay_revolutions) and 2 < decay_revolutions <= 10000):
         raise ConfigError(f"decay_revolutions = {decay_revolutions!r} is outside the accepted "
                           "range (2, 10000] (the moving block needs several cycles)")
-    sysm0 = case.system if isinstance(case, TrimResult) else as_system(case)
+    sysm0 = case.system if isinstance(case, TrimResult) else system_to_trim(case)
     names = mode_names(sysm0)
     if mode not in names:
         raise ConfigError(f"mode {mode!r} is not a mode of this rotor; modes are "

@@ -66,9 +66,9 @@ from rotor_gym.numerics.integrators import (
 )
 from rotor_gym.parallel import blas_single_thread
 
-__all__ = ["TrimError", "TrimResult", "trim", "shooting_steps", "blade_permutation",
-           "initial_guess", "propulsive_guess", "shooting_problem", "mean_hub_loads",
-           "trim_errors", "TRIM_ERRORS"]
+__all__ = ["TrimError", "TrimResult", "trim", "system_to_trim", "shooting_steps",
+           "blade_permutation", "initial_guess", "propulsive_guess", "shooting_problem",
+           "mean_hub_loads", "trim_errors", "TRIM_ERRORS"]
 
 
 class TrimError(RuntimeError):
@@ -298,6 +298,14 @@ def shooting_problem(case: Config | RotorSystem, mode: str, x0=None, controls=No
             "n_controls": n_ctrl, "uniform": uniform}
 
 
+def system_to_trim(case: Config | RotorSystem) -> RotorSystem:
+    """The rotor system of a case about to be trimmed (``as_system``). Where the build compiles
+    afresh, the Newton Jacobian's complex-step driver compiles meanwhile in a helper process
+    (:mod:`rotor_gym.model.compile_ahead`); a built system is returned as it is."""
+    with compile_ahead.alongside(np.complex128):
+        return as_system(case)
+
+
 @blas_single_thread
 def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=None,
          uniform_inflow: float | None = None, hold_shaft_tilt: bool = False) -> TrimResult:
@@ -320,10 +328,7 @@ def trim(case: Config | RotorSystem, mode: str | None = None, x0=None, controls=
         No convergence within ``trim.max_iterations`` or a non-finite residual; carries the
         residual history.
     """
-    # the Newton Jacobian's complex-step driver compiles in a helper process while this one
-    # compiles the float64 path, where both are compiled afresh (rotor_gym.model.compile_ahead)
-    with compile_ahead.alongside(np.complex128):
-        sysm = as_system(case)
+    sysm = system_to_trim(case)
     tc = sysm.config.trim
     mode = mode or tc.mode
     prob = shooting_problem(sysm, mode, x0, controls, uniform_inflow,

@@ -23,7 +23,7 @@ from rotor_gym.analysis.shooting import TrimResult, blade_permutation, shooting_
 from rotor_gym.config import Config
 from rotor_gym.model.system import RotorSystem, rhs, structural_stiffness
 from rotor_gym.numerics.derivatives import _CS_STEP
-from rotor_gym.numerics.integrators import as_system, propagate
+from rotor_gym.numerics.integrators import propagate
 from rotor_gym.parallel import blas_single_thread
 
 __all__ = ["FloquetResult", "Mode", "floquet", "transition_matrix", "kind_names",
@@ -174,7 +174,7 @@ def _trace_integral(sysm: RotorSystem, traj_real: np.ndarray, u: np.ndarray) -> 
 def floquet(case: Config | RotorSystem | TrimResult) -> FloquetResult:
     """Floquet analysis of all structural and wake states about the trimmed periodic
     response (a configuration is trimmed first with its ``trim.mode``)."""
-    tr = case if isinstance(case, TrimResult) else trim(as_system(case))
+    tr = case if isinstance(case, TrimResult) else trim(case)
     sysm = tr.system
     x0, u = tr.state, tr.controls
     g, traj_d, permute = transition_matrix(sysm, x0, u, record=True)

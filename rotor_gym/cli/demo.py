@@ -19,19 +19,16 @@ def run_demo(cfg: Config, quiet: bool = False) -> dict[str, Any]:
     episode under the PI trim controller with the Floquet check at its end (needs gymnasium)."""
     from rotor_gym.analysis.excitation import excite
     from rotor_gym.analysis.frequencies import natural_frequencies
-    from rotor_gym.analysis.shooting import trim
+    from rotor_gym.analysis.shooting import system_to_trim, trim
     from rotor_gym.analysis.stability import floquet
     from rotor_gym.cli.report import print_modes, print_trim
-    from rotor_gym.model import compile_ahead
-    from rotor_gym.model.system import build_rotor
     from rotor_gym.numerics.integrators import simulate
 
     say = (lambda *a: None) if quiet else print
     out: dict[str, Any] = {}
-    # the trim's complex-step driver compiles in a helper process meanwhile, where it is not
-    # compiled yet (rotor_gym.model.compile_ahead)
-    with compile_ahead.alongside(np.complex128):
-        sysm = build_rotor(cfg)
+    # built as a trim's: the trim's complex-step driver compiles meanwhile in a helper
+    # process, where it is not compiled yet (rotor_gym.model.compile_ahead)
+    sysm = system_to_trim(cfg)
     say(f"== rotor_gym demo: Q = {sysm.n_blades}, {cfg.blade.model} "
         f"{cfg.blade.flap_modes}-{cfg.blade.lag_modes}-{cfg.blade.torsion_modes} blade "
         f"(flap-lag-torsion modes), wake {cfg.wake.model}, {sysm.n_states} states")
