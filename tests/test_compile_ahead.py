@@ -16,11 +16,11 @@ import time
 
 import numpy as np
 import pytest
-from conftest import case
 
 from rotor_gym.model import compile_ahead, equations
 from rotor_gym.model.system import build_rotor, rhs, run_batch_signature
 from rotor_gym.numerics.integrators import propagate
+from tests.conftest import case
 
 
 @pytest.fixture(scope="module")
@@ -118,8 +118,8 @@ def test_no_helper_outside_alongside_and_for_a_cached_driver(light, monkeypatch)
 
 _COLD_TRIM = """
 import json, sys, numpy as np
-sys.path.insert(0, {tests!r})
-from conftest import case
+sys.path.insert(0, {root!r})
+from tests.conftest import case
 from rotor_gym import trim
 from rotor_gym.model import compile_ahead, equations
 from rotor_gym.model.system import run_batch_signature
@@ -139,7 +139,7 @@ def test_a_cold_trim_loads_the_helpers_driver_and_gives_the_same_trim(tmp_path):
     its trim is bitwise the one of this process, which compiled (or loaded) it itself."""
     from rotor_gym import trim
 
-    code = _COLD_TRIM.format(tests=os.path.dirname(__file__))
+    code = _COLD_TRIM.format(root=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=_cold_env(tmp_path), timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
