@@ -284,3 +284,28 @@ def test_four_rows_per_pass_sum_as_the_plain_loop_does():
                 assert np.array_equal(got, want), (dt, nj, ni)
                 ref = y0 + coef[:nj] @ rows[:nj]
                 assert np.allclose(got, ref, rtol=1e-13, atol=1e-13), (dt, nj, ni)
+
+
+def test_modes_projected_in_pairs_sum_as_each_mode_alone():
+    """Model.pt_pair (docs/numerics.md, short loops): two modes of one kind whose rows of PT
+    have the same nonzero ranges are projected together, each with its own four partial sums
+    in the order it has alone. The flags are those of the ranges (computed here from PT
+    itself), and a rotor with every flag off (each mode alone) has bitwise the same state
+    derivative and hub loads, real and complex."""
+    import dataclasses
+
+    s = build_rotor(ref.config("peters-he", 0.35))          # 2-2-2: pairs of every kind
+    m = s.model
+    nz = [tuple(np.flatnonzero(row)) for row in m.PT]
+    want = [i + 1 < len(nz) and nz[i] == nz[i + 1] for i in range(len(nz))]
+    assert m.pt_pair.tolist() == want and any(want)
+    alone = dataclasses.replace(s, model=m._replace(pt_pair=np.zeros_like(m.pt_pair)))
+    rng = np.random.default_rng(3)
+    x = 0.02 * rng.standard_normal((3, s.n_states))
+    u = np.tile([0.15, 0.01, -0.02, -0.05], (3, 1))
+    for dt in (np.float64, np.complex128):
+        xd = x.astype(dt) + (1e-3j * rng.standard_normal(x.shape) if dt is np.complex128 else 0)
+        psi = np.array([0.1, 1.3, 4.0])
+        assert np.array_equal(rhs(psi, xd, u.astype(dt), s), rhs(psi, xd, u.astype(dt), alone))
+        a, b = hub_loads(psi, xd, u.astype(dt), s), hub_loads(psi, xd, u.astype(dt), alone)
+        assert np.array_equal(a.as_array(), b.as_array())
