@@ -218,3 +218,18 @@ def test_a_failing_helper_costs_only_time():
     assert len(out) == 1 and out[0].returncode not in (0, None)
     assert out[0].message                          # numba's one-line reason
     assert not compile_ahead._HELPERS
+
+
+def test_info_says_whether_a_helper_may_start(monkeypatch):
+    """`rotor-gym info` (its "kernel" line) names the setting: a helper on a first trim, or
+    the reason why none starts in this process."""
+    from rotor_gym.cli.commands import _kernel_summary
+
+    monkeypatch.setenv("ROTOR_GYM_THREADS", "2")
+    assert "compiles its complex-step driver in a helper process" in _kernel_summary(case())
+    monkeypatch.setenv("ROTOR_GYM_COMPILE_AHEAD", "0")
+    assert "no compile-ahead helper (ROTOR_GYM_COMPILE_AHEAD=0)" in _kernel_summary(case())
+    monkeypatch.delenv("ROTOR_GYM_COMPILE_AHEAD")
+    monkeypatch.setenv("ROTOR_GYM_THREADS", "1")
+    assert ("no compile-ahead helper (this process may use one thread)"
+            in _kernel_summary(case()))

@@ -27,10 +27,14 @@ def _kernel_summary(cfg: Config) -> str:
         return "plain Python (NUMBA_DISABLE_JIT is set: for debugging, very slow)"
     import numba
 
+    from rotor_gym.model.compile_ahead import why_never
     from rotor_gym.numba_setup import cache_location
 
+    never = why_never()
+    ahead = ("a first trim compiles its complex-step driver in a helper process meanwhile"
+             if never is None else f"no compile-ahead helper ({never})")
     return (f"numba {numba.__version__}, {threads()} threads for batches, "
-            f"{cache_location().describe()}")
+            f"{cache_location().describe()}, {ahead}")
 
 
 def _info_args(p: argparse.ArgumentParser) -> None:

@@ -58,8 +58,8 @@ import numpy as np
 
 from rotor_gym.model import equations
 
-__all__ = ["alongside", "rotor_built", "wait", "cached_on_disk", "why_no_helper", "outcomes",
-           "HelperOutcome"]
+__all__ = ["alongside", "rotor_built", "wait", "cached_on_disk", "why_no_helper", "why_never",
+           "outcomes", "HelperOutcome"]
 
 _PARENT_POLL_S = 0.5            # the helper's check that its parent still runs
 _WAIT_LIMIT_S = 900.0           # a helper that takes longer is killed; this process compiles
@@ -129,9 +129,9 @@ def rotor_built(signature_of: Callable[[type], tuple]) -> None:
             _start(sig, name)
 
 
-def why_no_helper(sig: tuple) -> str | None:
-    """None when a helper would compile the driver of signature ``sig``; else the reason
-    (one line) why not."""
+def why_never() -> str | None:
+    """The reason (one line) why no helper starts in this process whatever the driver, or
+    None when one may (``rotor-gym info`` reports it)."""
     from numba.core import config as numba_config
 
     from rotor_gym.numba_setup import cache_location
@@ -145,6 +145,15 @@ def why_no_helper(sig: tuple) -> str | None:
         return "numba's cache is off"
     if threads() < 2:
         return "this process may use one thread"
+    return None
+
+
+def why_no_helper(sig: tuple) -> str | None:
+    """None when a helper would compile the driver of signature ``sig``; else the reason
+    (one line) why not."""
+    never = why_never()
+    if never is not None:
+        return never
     if tuple(sig) in equations.run_batch.overloads:
         return "already compiled in this process"
     if cached_on_disk(sig) is not False:
