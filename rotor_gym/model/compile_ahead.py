@@ -177,17 +177,25 @@ def cached_on_disk(sig: tuple) -> bool | None:
 def _start(sig: tuple, name: str) -> None:
     env = dict(os.environ, ROTOR_GYM_THREADS="1", OMP_NUM_THREADS="1",
                OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", **{_ENV_SWITCH: "0"})
-    err = tempfile.TemporaryFile()
+    if not sys.executable:      # an embedded interpreter: no helper can be started
+        return
+    try:
+        err = tempfile.TemporaryFile()
+    except OSError:             # no writable temporary folder: compile in this process
+        return
     try:
         proc = subprocess.Popen([sys.executable, "-c", _HELPER_CODE],
                                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=err,
                                 env=env)
-        assert proc.stdin is not None
-        proc.stdin.write(pickle.dumps((os.getpid(), tuple(sig)), protocol=pickle.HIGHEST_PROTOCOL))
-        proc.stdin.close()
     except OSError:             # no helper can be started here: compile in this process
         err.close()
         return
+    assert proc.stdin is not None
+    try:
+        proc.stdin.write(pickle.dumps((os.getpid(), tuple(sig))))
+        proc.stdin.close()
+    except OSError:             # it died at once: wait() records how (its stderr)
+        pass
     with _LOCK:
         _HELPERS[name] = _Helper(proc, name, time.perf_counter(), err)
 
