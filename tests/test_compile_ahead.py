@@ -233,3 +233,25 @@ def test_info_says_whether_a_helper_may_start(monkeypatch):
     monkeypatch.setenv("ROTOR_GYM_THREADS", "1")
     assert ("no compile-ahead helper (this process may use one thread)"
             in _kernel_summary(case()))
+
+
+def test_a_forked_child_leaves_its_parents_helper_alone(tmp_path, light):
+    """A child forked while a helper runs (AsyncVectorEnv, a process pool) does not own it:
+    it has no helper to wait for, and its exit leaves the parent's helper running."""
+    sig = run_batch_signature(light, np.complex128)
+    code = (
+        "import os, pickle, sys, time\n"
+        "from rotor_gym.model import compile_ahead\n"
+        "compile_ahead._start(pickle.loads(bytes.fromhex(sys.argv[1])), 'complex128')\n"
+        "h = compile_ahead._HELPERS['complex128'].proc\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    sys.exit(3 if compile_ahead._HELPERS else 0)\n"
+        "_, status = os.waitpid(pid, 0)\n"
+        "time.sleep(0.5)\n"
+        "print(os.waitstatus_to_exitcode(status), h.poll() is None, flush=True)\n"
+        "h.kill()\n")
+    res = subprocess.run([sys.executable, "-c", code, pickle.dumps(sig).hex()],
+                         capture_output=True, text=True, env=_cold_env(tmp_path), timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.split() == ["0", "True"]     # the child saw no helper; it still runs

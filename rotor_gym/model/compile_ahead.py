@@ -234,6 +234,16 @@ def outcomes() -> list[HelperOutcome]:
     return list(_OUTCOMES)
 
 
+def _forget_helpers() -> None:
+    """A forked child does not own its parent's helpers: it neither waits for nor stops
+    them (the parent does)."""
+    _HELPERS.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_helpers)
+
+
 @atexit.register
 def _stop_helpers() -> None:
     """At this process's exit: helpers still running are terminated (a compile it never
