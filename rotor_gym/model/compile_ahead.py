@@ -25,7 +25,9 @@ Contract:
   (:func:`cached_on_disk`; then this process loads it itself in well under a second).
 * The helper runs the compiled physics on no thread of its own (it compiles only), with BLAS
   and OpenMP held to one thread; it exits when its parent is gone (checked every
-  ``_PARENT_POLL_S``) and is terminated at its parent's exit if still running.
+  ``_PARENT_POLL_S``) and is terminated at its parent's exit if still running. A child forked
+  meanwhile (AsyncVectorEnv, a process pool) does not own it: it neither waits for it nor
+  stops it.
 * Whatever happens to the helper (it fails, is killed, its cache entry is lost because two
   processes saved numba's index of run_batch at the same instant), :func:`wait` returns and
   numba compiles in this process, as without a helper: slower, never different. numba writes
