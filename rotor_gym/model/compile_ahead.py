@@ -96,6 +96,7 @@ class HelperOutcome:
 
 
 _HELPERS: dict[str, _Helper] = {}
+_ON_DISK: set[tuple] = set()    # signatures found in numba's cache by this process
 _OUTCOMES: list[HelperOutcome] = []
 _LOCK = threading.Lock()
 
@@ -120,7 +121,7 @@ def rotor_built(signature_of: Callable[[type], tuple]) -> None:
     """Called by ``system.assemble_rotor`` once the rotor's numba types are known:
     ``signature_of(dtype)`` gives the driver's argument types for that dtype."""
     wanted = _WANTED.get()
-    if not wanted:
+    if not wanted or why_never() is not None:
         return
     for name in sorted(wanted):
         with _LOCK:
@@ -156,9 +157,15 @@ def why_no_helper(sig: tuple) -> str | None:
     never = why_never()
     if never is not None:
         return never
-    if tuple(sig) in equations.run_batch.overloads:
+    sig = tuple(sig)
+    if sig in equations.run_batch.overloads:
         return "already compiled in this process"
-    if cached_on_disk(sig) is not False:
+    if sig in _ON_DISK:
+        return "in numba's cache already"
+    found = cached_on_disk(sig)
+    if found:
+        _ON_DISK.add(sig)       # asked once per process: numba's cache keeps what it holds
+    if found is not False:
         return "in numba's cache already (or the cache cannot be read)"
     return None
 
