@@ -22,6 +22,8 @@ from rotor_gym.model.system import build_rotor, rhs, run_batch_signature
 from rotor_gym.numerics.integrators import propagate
 from tests.conftest import case
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
 
 @pytest.fixture(scope="module")
 def light():
@@ -57,6 +59,8 @@ def test_the_signature_is_the_one_a_call_compiles(wake):
     for dt in (np.float64, np.complex128):
         assert run_batch_signature(s, dt) in sigs
     assert run_batch_signature(s, np.float64) != run_batch_signature(s, np.complex128)
+    for dt in (np.float64, np.complex128):        # the state argument the module reads
+        assert str(run_batch_signature(s, dt)[compile_ahead._STATE_ARG].dtype) == np.dtype(dt).name
 
 
 def test_a_table_airfoil_has_its_own_signature_and_it_is_found():
@@ -139,7 +143,7 @@ def test_a_cold_trim_loads_the_helpers_driver_and_gives_the_same_trim(tmp_path):
     its trim is bitwise the one of this process, which compiled (or loaded) it itself."""
     from rotor_gym import trim
 
-    code = _COLD_TRIM.format(root=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    code = _COLD_TRIM.format(root=ROOT)
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=_cold_env(tmp_path), timeout=900)
     assert res.returncode == 0, res.stderr[-2000:]
@@ -255,3 +259,16 @@ def test_a_forked_child_leaves_its_parents_helper_alone(tmp_path, light):
                          capture_output=True, text=True, env=_cold_env(tmp_path), timeout=120)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.split() == ["0", "True"]     # the child saw no helper; it still runs
+
+
+def test_a_fresh_process_with_a_warm_cache_starts_no_helper(light):
+    """A new process whose numba cache holds the complex driver (this suite's, after a
+    complex evaluation here) loads it itself: its trim starts no helper."""
+    rhs(0.0, light.zero_state(1).astype(complex), np.zeros((1, 4), complex), light)
+    code = (f"import sys\nsys.path.insert(0, {ROOT!r})\nfrom tests.conftest import case\n"
+            "from rotor_gym import trim\nfrom rotor_gym.model import compile_ahead\n"
+            "trim(case(blade__torsion_modes=0))\nprint(len(compile_ahead.outcomes()))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(os.environ, ROTOR_GYM_THREADS="2"), timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.split()[-1] == "0"

@@ -20,9 +20,11 @@ Contract:
   does.
 * No helper starts (and nothing changes) when numba's cache is off or NUMBA_DISABLE_JIT is
   set, when this process may use fewer than two threads (``parallel.threads()``: a study
-  worker runs with ``ROTOR_GYM_THREADS = 1``), when ``ROTOR_GYM_COMPILE_AHEAD=0``, when the
-  driver of that dtype is already compiled in this process, or already in the cache on disk
-  (:func:`cached_on_disk`; then this process loads it itself in well under a second).
+  worker runs with ``ROTOR_GYM_THREADS = 1``), when ``ROTOR_GYM_COMPILE_AHEAD=0``, when a
+  driver of that dtype is already compiled in this process (for any section kind: the
+  helper serves a first run, and a warm process pays nothing for the check), or when it is
+  in the cache on disk already (:func:`cached_on_disk`; then this process loads it itself
+  in well under a second).
 * The helper runs the compiled physics on no thread of its own (it compiles only), with BLAS
   and OpenMP held to one thread; it exits when its parent is gone (checked every
   ``_PARENT_POLL_S``) and is terminated at its parent's exit if still running. A child forked
@@ -63,6 +65,7 @@ from rotor_gym.model import equations
 __all__ = ["alongside", "rotor_built", "wait", "cached_on_disk", "why_no_helper", "why_never",
            "outcomes", "HelperOutcome"]
 
+_STATE_ARG = 7                  # run_batch(m, section, b0, b1, n_steps, h, psi0, x0, ...)
 _PARENT_POLL_S = 0.5            # the helper's check that its parent still runs
 _WAIT_LIMIT_S = 900.0           # a helper that takes longer is killed; this process compiles
 _ENV_SWITCH = "ROTOR_GYM_COMPILE_AHEAD"
@@ -123,10 +126,15 @@ def rotor_built(signature_of: Callable[[type], tuple]) -> None:
     wanted = _WANTED.get()
     if not wanted or why_never() is not None:
         return
+    compiled = {str(sig[_STATE_ARG].dtype) for sig in equations.run_batch.signatures}
     for name in sorted(wanted):
         with _LOCK:
             if name in _HELPERS:
                 continue
+        if name in compiled:
+            # a driver of this dtype runs here already: the helper is for a first run (a
+            # rotor of another section kind compiles its own specialization here)
+            continue
         sig = signature_of(np.dtype(name).type)
         if why_no_helper(sig) is None:
             _start(sig, name)
