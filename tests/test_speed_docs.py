@@ -30,7 +30,7 @@ def _load(name: str):
 
 
 @pytest.mark.parametrize("stored", ["ab.json", "ab_first_run.json", "ab_first_run_helper.json",
-                                    "ab_landing.json"])
+                                    "ab_landing.json", "ab_landing_helper.json"])
 def test_docs_quote_the_stored_ab_tables(stored):
     result = json.loads((RESULTS / stored).read_text())
     table = _load("ab").markdown(result)
@@ -91,6 +91,21 @@ def test_the_landing_sentence_is_the_stored_run():
     worst = min(rows.values(), key=lambda r: r["ratio_min"])
     assert (f"the slowest single round, {worst['ratio_min']:.2f}x, is one of "
             f"{worst['measure']}") in text
+
+
+def test_the_helpers_landing_sentence_is_the_stored_run():
+    """docs/numerics.md, The helper's landing: every median of ab_landing_helper.json within
+    the quoted percentage of 1, and inside its rounds' spread (no change measurable)."""
+    result = json.loads((RESULTS / "ab_landing_helper.json").read_text())
+    last = result["meta"]["revisions"][-1]["label"]
+    rows = [r for r in result["rows"] if r["revision"] == last]
+    ratios = [r["ratio"] for r in rows]
+    worst = max(abs(v - 1.0) for v in ratios)
+    text = " ".join(NUMERICS.split())
+    assert (f"Every median is within {100 * worst:.0f} % of 1 ({min(ratios):.2f}-"
+            f"{max(ratios):.2f}x)") in text
+    assert worst < 0.10
+    assert all(r["ratio_min"] <= 1.0 <= r["ratio_max"] for r in rows)
 
 
 def test_the_targets_paragraph_is_the_stored_run():
