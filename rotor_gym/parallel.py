@@ -84,13 +84,33 @@ def blas_single_thread(fn: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+# threadpoolctl's controller: finding the loaded BLAS and OpenMP libraries costs a few ms (it
+# walks the process's shared objects), which every trim, Floquet analysis and rotor build
+# paid several times over (their blocks nest); kept, and found again when a module has been
+# imported since (a library loaded with it would otherwise not be held)
+_CONTROLLER: Any = None
+_CONTROLLER_MODULES = -1
+
+
+def _blas_controller() -> Any:
+    global _CONTROLLER, _CONTROLLER_MODULES
+    import sys
+
+    if _CONTROLLER is None or _CONTROLLER_MODULES != len(sys.modules):
+        from threadpoolctl import ThreadpoolController
+
+        _CONTROLLER, _CONTROLLER_MODULES = ThreadpoolController(), len(sys.modules)
+    return _CONTROLLER
+
+
 @contextlib.contextmanager
 def single_threaded_blas() -> Iterator[None]:
-    """numpy's BLAS (and OpenMP) held to one thread inside the block (threadpoolctl)."""
+    """numpy's and scipy's BLAS (and OpenMP) held to one thread inside the block
+    (threadpoolctl), restored to what they had at its end."""
     try:
-        from threadpoolctl import threadpool_limits
+        ctl = _blas_controller()
     except ImportError:                                     # pragma: no cover
         yield
         return
-    with threadpool_limits(limits=1):
+    with ctl.limit(limits=1):
         yield

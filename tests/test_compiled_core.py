@@ -309,3 +309,22 @@ def test_modes_projected_in_pairs_sum_as_each_mode_alone():
         assert np.array_equal(rhs(psi, xd, u.astype(dt), s), rhs(psi, xd, u.astype(dt), alone))
         a, b = hub_loads(psi, xd, u.astype(dt), s), hub_loads(psi, xd, u.astype(dt), alone)
         assert np.array_equal(a.as_array(), b.as_array())
+
+
+def test_blas_is_held_to_one_thread_inside_the_block_and_restored_after():
+    """parallel.single_threaded_blas (the hot paths run inside it): every BLAS and OpenMP
+    library threadpoolctl finds (a fresh scan, not the block's kept one) runs one thread
+    inside, nested blocks included, and has its threads back after."""
+    from threadpoolctl import ThreadpoolController
+
+    def counts():
+        return [lib["num_threads"] for lib in ThreadpoolController().info()]
+
+    before = counts()
+    assert before, "threadpoolctl finds no BLAS library"
+    with parallel.single_threaded_blas():
+        assert set(counts()) == {1}
+        with parallel.single_threaded_blas():
+            assert set(counts()) == {1}
+        assert set(counts()) == {1}
+    assert counts() == before
