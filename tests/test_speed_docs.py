@@ -30,7 +30,8 @@ def _load(name: str):
 
 
 @pytest.mark.parametrize("stored", ["ab.json", "ab_first_run.json", "ab_first_run_helper.json",
-                                    "ab_landing.json", "ab_landing_helper.json"])
+                                    "ab_landing.json", "ab_landing_helper.json",
+                                    "ab_blas_limiter.json"])
 def test_docs_quote_the_stored_ab_tables(stored):
     result = json.loads((RESULTS / stored).read_text())
     table = _load("ab").markdown(result)
@@ -106,6 +107,20 @@ def test_the_helpers_landing_sentence_is_the_stored_run():
             f"{max(ratios):.2f}x)") in text
     assert worst < 0.10
     assert all(r["ratio_min"] <= 1.0 <= r["ratio_max"] for r in rows)
+
+
+def test_the_limiter_sentence_is_the_stored_run():
+    """docs/numerics.md, Threads: the study point's and trim + Floquet M = 0's speed-ups with
+    the kept threadpoolctl controller are ab_blas_limiter.json's, the study point faster in
+    every round."""
+    result = json.loads((RESULTS / "ab_blas_limiter.json").read_text())
+    last = result["meta"]["revisions"][-1]["label"]
+    rows = {r["measure"]: r for r in result["rows"] if r["revision"] == last}
+    sp, m0 = rows["study point fig10"], rows["trim+floquet M=0"]
+    text = " ".join(NUMERICS.split())
+    assert (f"is {sp['ratio']:.2f}x faster in the median and at least {sp['ratio_min']:.2f}x "
+            f"in every round, and trim + Floquet at M = 0 {m0['ratio']:.2f}x") in text
+    assert sp["ratio_min"] > 1.0 and m0["ratio"] > 1.0
 
 
 def test_the_targets_paragraph_is_the_stored_run():
