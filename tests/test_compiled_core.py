@@ -328,3 +328,44 @@ def test_blas_is_held_to_one_thread_inside_the_block_and_restored_after():
             assert set(counts()) == {1}
         assert set(counts()) == {1}
     assert counts() == before
+
+
+def test_row_spans_are_the_runs_of_nonzeros_of_each_row():
+    """equations._row_spans against a plain scan of each row (random sparse rows with runs
+    of every length, empty rows, rows full and a zero matrix), and the rotor's own tables:
+    every nonzero inside a range, every range entry nonzero, ranges in column order."""
+    from rotor_gym.model import equations
+
+    def scan(mat):
+        out = []
+        for row in mat:
+            runs, j = [], 0
+            while j < row.size:
+                if row[j] != 0.0:
+                    k = j
+                    while k < row.size and row[k] != 0.0:
+                        k += 1
+                    runs.append((j, k))
+                    j = k
+                else:
+                    j += 1
+            out.append(runs)
+        return out
+
+    rng = np.random.default_rng(11)
+    mats = [np.zeros((3, 5)), np.ones((2, 4)), np.eye(6)]
+    for _ in range(20):
+        m = rng.standard_normal((rng.integers(1, 9), rng.integers(1, 40)))
+        m[rng.random(m.shape) < rng.random()] = 0.0
+        mats.append(m)
+    s = _system()
+    mats += [s.model.S_lin, s.model.PT]
+    for m in mats:
+        got = equations._row_spans(m)
+        want = scan(m)
+        assert got.shape[1] == max(1, max(len(r) for r in want))
+        for i, runs in enumerate(want):
+            k = len(runs)
+            assert got[i, :k].tolist() == [list(r) for r in runs]
+            assert not got[i, k:].any()                    # padded with empty ranges
+    assert equations._row_spans(s.model.S_lin, np.uint64).dtype == np.uint64

@@ -1194,21 +1194,18 @@ def _row_spans(mat: np.ndarray, dtype: type = np.int64) -> np.ndarray:
     ranges: the sparsity of the state matrix (an identity, not an approximation). With
     ``dtype`` np.uint64 an index in such a range cannot be negative, so the compiled loop over
     it has no wraparound test per element, and vectorizes."""
-    rows = []
-    for row in mat:
-        nz = np.flatnonzero(row != 0.0)
-        if nz.size == 0:
-            rows.append([])
-            continue
-        breaks = np.flatnonzero(np.diff(nz) > 1)
-        lo = np.concatenate([[nz[0]], nz[breaks + 1]])
-        hi = np.concatenate([nz[breaks] + 1, [nz[-1] + 1]])
-        rows.append(list(zip(lo, hi)))
-    k = max(1, max(len(r) for r in rows))
-    out = np.zeros((len(rows), k, 2), dtype=dtype)
-    for i, r in enumerate(rows):
-        if r:
-            out[i, :len(r)] = r
+    mat = np.asarray(mat)
+    rows, cols = mat.shape
+    # +1 where a run of nonzeros starts, -1 one past where it ends (row-major, so each row's
+    # starts and ends come in column order and pair up)
+    edge = np.diff(np.pad((mat != 0.0).astype(np.int8), ((0, 0), (1, 1))), axis=1)
+    r_lo, c_lo = np.nonzero(edge == 1)
+    c_hi = np.nonzero(edge == -1)[1]
+    count = np.bincount(r_lo, minlength=rows)
+    out = np.zeros((rows, max(1, int(count.max(initial=0))), 2), dtype=dtype)
+    slot = np.arange(r_lo.size) - np.repeat(np.cumsum(count) - count, count)
+    out[r_lo, slot, 0] = c_lo
+    out[r_lo, slot, 1] = c_hi
     return out
 
 

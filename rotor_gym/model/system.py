@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -355,7 +356,7 @@ def assemble_rotor(cfg: Config, b: BladeStructure) -> RotorSystem:
     if floor > sysm.steps_per_rev:
         sysm = dataclasses.replace(sysm, min_steps_per_rev=floor, ifactor=None)
         sysm = dataclasses.replace(sysm, ifactor=_integrating_factor(sysm))
-    return dataclasses.replace(sysm, model=equations.model_of(sysm))
+    return dataclasses.replace(sysm, model=_model(sysm))
 
 
 def _frequency_mismatch(k_a: np.ndarray, k_b: np.ndarray, mass: np.ndarray) -> float:
@@ -532,10 +533,24 @@ def _difference_jacobian(fun, x0: np.ndarray, idx: np.ndarray, h: float) -> np.n
     return ((4.0 * narrow - wide) / 3.0).T
 
 
+# the Model of a system that has none on it yet (a rotor being assembled, whose step floors
+# and structural operator evaluate it several times): built once per object, dropped with it
+_MODELS: dict[int, tuple[weakref.ref, Any]] = {}
+
+
 def _model(sysm: RotorSystem):
-    """The compiled functions' view of the rotor (built once per rotor, kept on it)."""
+    """The compiled functions' view of the rotor (built once per rotor, kept on it; for a
+    system without one, built once per object: a frozen system's Model never changes)."""
     m = sysm.model
-    return m if m is not None else equations.model_of(sysm)
+    if m is not None:
+        return m
+    key = id(sysm)
+    hit = _MODELS.get(key)
+    if hit is not None and hit[0]() is sysm:
+        return hit[1]
+    m = equations.model_of(sysm)
+    _MODELS[key] = (weakref.ref(sysm, lambda _, k=key: _MODELS.pop(k, None)), m)
+    return m
 
 
 def _batch_inputs(sysm: RotorSystem, psi, x, u):
