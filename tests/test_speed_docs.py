@@ -31,7 +31,7 @@ def _load(name: str):
 
 @pytest.mark.parametrize("stored", ["ab.json", "ab_first_run.json", "ab_first_run_helper.json",
                                     "ab_landing.json", "ab_landing_helper.json",
-                                    "ab_blas_limiter.json"])
+                                    "ab_blas_limiter.json", "ab_fixed_costs.json"])
 def test_docs_quote_the_stored_ab_tables(stored):
     result = json.loads((RESULTS / stored).read_text())
     table = _load("ab").markdown(result)
@@ -121,6 +121,24 @@ def test_the_limiter_sentence_is_the_stored_run():
     assert (f"is {sp['ratio']:.2f}x faster in the median and at least {sp['ratio_min']:.2f}x "
             f"in every round, and trim + Floquet at M = 0 {m0['ratio']:.2f}x") in text
     assert sp["ratio_min"] > 1.0 and m0["ratio"] > 1.0
+
+
+def test_the_fixed_costs_sentence_is_the_stored_run():
+    """docs/numerics.md, Threads: the kept controller's study-point speed-up in the second run
+    is ab_fixed_costs.json's; the Model built once gains little there (the median of the
+    per-round speed-ups against the revision before it within 5 % of 1, every measure)."""
+    result = json.loads((RESULTS / "ab_fixed_costs.json").read_text())
+    first, mid, last = (r["label"] for r in result["meta"]["revisions"])
+    rows = {(r["measure"], r["revision"]): r for r in result["rows"]}
+    text = " ".join(NUMERICS.split())
+    sp = rows["study point fig10", mid]
+    assert f"the kept controller alone gave the study point {sp['ratio']:.2f}x here" in text
+    assert sp["ratio_min"] > 1.0
+    import statistics
+
+    for measure, per in result["rounds"].items():       # seconds: a speed-up is old / new
+        step = statistics.median(a / b for a, b in zip(per[mid], per[last]))
+        assert abs(step - 1.0) < 0.05, measure
 
 
 def test_the_targets_paragraph_is_the_stored_run():
