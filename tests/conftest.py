@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -20,3 +25,17 @@ def case(**overrides):
     over = {"wake.model": "uniform"}
     over.update({k.replace("__", "."): v for k, v in overrides.items()})
     return load_config(overrides=over)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def last_word_printed(code: str, **env: str) -> str:
+    """Run ``code`` in a fresh interpreter (the repository on sys.path, ``env`` added to the
+    environment) and return the last word it printed; it must exit 0 (its stderr in the
+    failure)."""
+    code = f"import sys\nsys.path.insert(0, {str(ROOT)!r})\n" + code
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(os.environ, **env), timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    return res.stdout.split()[-1]

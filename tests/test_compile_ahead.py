@@ -20,7 +20,9 @@ import pytest
 from rotor_gym.model import compile_ahead, equations
 from rotor_gym.model.system import build_rotor, rhs, run_batch_signature
 from rotor_gym.numerics.integrators import propagate
-from tests.conftest import case
+from tests.conftest import case, last_word_printed
+from tests.test_process_faults import _alive as _running
+from tests.test_process_faults import _gone_within as _still_running_after
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -31,13 +33,8 @@ def light():
 
 
 def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    # a zombie (exited, not yet reaped by its parent) counts as gone
-    with open(f"/proc/{pid}/stat") as f:
-        return f.read().split(")")[-1].split()[0] != "Z"
+    """Still running (a zombie, exited and not yet reaped, counts as gone)."""
+    return pid in _running({pid})
 
 
 def _cold_env(tmp_path, **extra) -> dict:
@@ -177,12 +174,7 @@ def _parent(tmp_path, light, how: str) -> tuple[subprocess.Popen, int]:
 
 
 def _gone_within(pid: int, seconds: float) -> bool:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        if not _alive(pid):
-            return True
-        time.sleep(0.1)
-    return False
+    return not _still_running_after({pid}, seconds)
 
 
 def test_a_helper_dies_with_its_killed_parent(tmp_path, light):
@@ -265,10 +257,7 @@ def test_a_fresh_process_with_a_warm_cache_starts_no_helper(light):
     """A new process whose numba cache holds the complex driver (this suite's, after a
     complex evaluation here) loads it itself: its trim starts no helper."""
     rhs(0.0, light.zero_state(1).astype(complex), np.zeros((1, 4), complex), light)
-    code = (f"import sys\nsys.path.insert(0, {ROOT!r})\nfrom tests.conftest import case\n"
+    code = ("from tests.conftest import case\n"
             "from rotor_gym import trim\nfrom rotor_gym.model import compile_ahead\n"
             "trim(case(blade__torsion_modes=0))\nprint(len(compile_ahead.outcomes()))\n")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env=dict(os.environ, ROTOR_GYM_THREADS="2"), timeout=600)
-    assert res.returncode == 0, res.stderr[-2000:]
-    assert res.stdout.split()[-1] == "0"
+    assert last_word_printed(code, ROTOR_GYM_THREADS="2") == "0"

@@ -5,6 +5,8 @@ tests (closed forms, independent computations) and pinned by tests/test_regressi
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -369,3 +371,34 @@ def test_row_spans_are_the_runs_of_nonzeros_of_each_row():
             assert got[i, :k].tolist() == [list(r) for r in runs]
             assert not got[i, k:].any()                    # padded with empty ranges
     assert equations._row_spans(s.model.S_lin, np.uint64).dtype == np.uint64
+
+
+def test_a_trim_and_floquet_of_a_configuration_build_the_model_three_times(monkeypatch):
+    """docs/numerics.md, Threads: a system without its Model builds it once per object
+    (system._model), three times in all for a trim + Floquet of a configuration in a warm
+    process (two intermediate systems of the structural operator, and the one the step
+    floors evaluate, whose Model the result keeps)."""
+    from rotor_gym import floquet
+    from rotor_gym.model import equations
+
+    cfg = ref.config("peters-he", 0.35)
+    floquet(cfg)                 # warm: the drivers compiled (no signature for compile_ahead)
+    calls = []
+    real = equations.model_of
+    monkeypatch.setattr(equations, "model_of", lambda s: calls.append(1) or real(s))
+    floquet(cfg)
+    assert len(calls) == 3
+    text = " ".join((Path(__file__).resolve().parents[1] / "docs" / "numerics.md")
+                    .read_text().split())
+    assert "seven times per trim + Floquet of a configuration" in text
+    assert "three times in all in a warm process" in text
+    assert "four on a process's first trim" in text
+    # a process's first trim: its build also hands compile_ahead the driver's types
+    from .conftest import last_word_printed
+
+    code = ("from rotor_gym import floquet\nfrom rotor_gym.model import equations\n"
+            "from tests import physics_reference as ref\n"
+            "n = []\nreal = equations.model_of\n"
+            "equations.model_of = lambda s: n.append(1) or real(s)\n"
+            "floquet(ref.config('peters-he', 0.35))\nprint(len(n))\n")
+    assert last_word_printed(code, ROTOR_GYM_THREADS="2") == "4"

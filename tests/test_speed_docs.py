@@ -97,9 +97,7 @@ def test_the_landing_sentence_is_the_stored_run():
 def test_the_helpers_landing_sentence_is_the_stored_run():
     """docs/numerics.md, The helper's landing: every median of ab_landing_helper.json within
     the quoted percentage of 1, and inside its rounds' spread (no change measurable)."""
-    result = json.loads((RESULTS / "ab_landing_helper.json").read_text())
-    last = result["meta"]["revisions"][-1]["label"]
-    rows = [r for r in result["rows"] if r["revision"] == last]
+    rows = list(_last_rows("ab_landing_helper.json").values())
     ratios = [r["ratio"] for r in rows]
     worst = max(abs(v - 1.0) for v in ratios)
     text = " ".join(NUMERICS.split())
@@ -109,18 +107,36 @@ def test_the_helpers_landing_sentence_is_the_stored_run():
     assert all(r["ratio_min"] <= 1.0 <= r["ratio_max"] for r in rows)
 
 
+def _last_rows(stored: str) -> dict[str, dict]:
+    """The rows of a stored ab.py result for its last revision, by measure."""
+    result = json.loads((RESULTS / stored).read_text())
+    last = result["meta"]["revisions"][-1]["label"]
+    return {r["measure"]: r for r in result["rows"] if r["revision"] == last}
+
+
 def test_the_limiter_sentence_is_the_stored_run():
     """docs/numerics.md, Threads: the study point's and trim + Floquet M = 0's speed-ups with
     the kept threadpoolctl controller are ab_blas_limiter.json's, the study point faster in
     every round."""
-    result = json.loads((RESULTS / "ab_blas_limiter.json").read_text())
-    last = result["meta"]["revisions"][-1]["label"]
-    rows = {r["measure"]: r for r in result["rows"] if r["revision"] == last}
+    rows = _last_rows("ab_blas_limiter.json")
     sp, m0 = rows["study point fig10"], rows["trim+floquet M=0"]
     text = " ".join(NUMERICS.split())
     assert (f"is {sp['ratio']:.2f}x faster in the median and at least {sp['ratio_min']:.2f}x "
             f"in every round, and trim + Floquet at M = 0 {m0['ratio']:.2f}x") in text
     assert sp["ratio_min"] > 1.0 and m0["ratio"] > 1.0
+
+
+def test_the_limiter_run_says_what_m9_and_m15_did():
+    """docs/numerics.md, Threads: in ab_blas_limiter.json M = 9 gained in every round (by the
+    quoted percentage in the slowest) and M = 15 has 1 inside its per-round range."""
+    rows = _last_rows("ab_blas_limiter.json")
+    m9, m15 = rows["trim+floquet M=9"], rows["trim+floquet M=15"]
+    text = " ".join(NUMERICS.split())
+    assert (f"M = 9 gained in every round, by as little as "
+            f"{100 * (m9['ratio_min'] - 1):.1f} % in the slowest, and M = 15 is within its "
+            "spread") in text
+    assert m9["ratio_min"] > 1.0
+    assert m15["ratio_min"] <= 1.0 <= m15["ratio_max"]
 
 
 def test_the_fixed_costs_sentence_is_the_stored_run():
